@@ -1,4 +1,4 @@
-"""A picture sent in several requests is PNG-encoded once (by content)."""
+"""A picture sent in several requests, and recorded in the trace, is encoded once (by content)."""
 
 from __future__ import annotations
 
@@ -8,16 +8,16 @@ from c2fspace.reasoning.vlm import client as client_module
 
 
 def test_image_part_encodes_each_picture_once(monkeypatch):
-    from PIL import Image
+    from c2fspace.reasoning.vlm import messages
 
     calls = []
-    real = Image.fromarray
+    real = messages.encode_image
 
-    def counting(arr, *a, **k):
+    def counting(arr):
         calls.append(arr.shape)
-        return real(arr, *a, **k)
+        return real(arr)
 
-    monkeypatch.setattr(Image, "fromarray", counting)
+    monkeypatch.setattr(messages, "encode_image", counting)
     rng = np.random.default_rng(0)
     image = rng.integers(0, 255, (40, 60, 3), dtype=np.uint8)
     first = client_module.image_part(image)
@@ -25,6 +25,8 @@ def test_image_part_encodes_each_picture_once(monkeypatch):
     assert first["image_url"]["url"] == second["image_url"]["url"]
     assert second["image_url"]["detail"] == "low" and "detail" not in first["image_url"]
     assert len(calls) == 1
+    sent = messages.encoded(image)  # what the trace's byte count reads
+    assert sent.url == first["image_url"]["url"] and len(calls) == 1
     other = image.copy()
     other[0, 0, 0] ^= 1
     assert client_module.image_part(other)["image_url"]["url"] != first["image_url"]["url"]

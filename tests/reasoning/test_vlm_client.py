@@ -466,6 +466,29 @@ def test_photos_go_as_jpeg_and_graphics_as_png():
     assert mime == "image/jpeg" and data[:2] == b"\xff\xd8"
 
 
+def test_a_textured_table_in_a_white_margin_goes_as_jpeg_and_a_render_as_png():
+    """The flat-pixel screen: a noisy table framed by the grid's white margin (a third
+    of its pixels flat) skips PNG; a flat-shaded render (most pixels flat) stays PNG,
+    and both decode to the picture (the PNG exactly)."""
+    import cv2
+
+    from c2fspace.reasoning.vlm.messages import encode_image
+
+    rng = np.random.default_rng(3)
+    framed = np.full((556, 749, 3), 255, dtype=np.uint8)
+    framed[40:520, 60:700] = np.clip(150 + rng.normal(0, 6, (480, 640, 3)), 0, 255)
+    mime, data = encode_image(framed)
+    assert mime == "image/jpeg"
+    back = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+    assert np.abs(back.astype(int) - framed.astype(int)).mean() < 4
+    render = np.full((480, 640, 3), (181, 140, 99), dtype=np.uint8)
+    render[100:200, 150:300] = (20, 90, 200)
+    mime, data = encode_image(render)
+    assert mime == "image/png"
+    back = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)[..., ::-1]
+    np.testing.assert_array_equal(back, render)
+
+
 def test_the_backend_deadline_bounds_one_instruction():
     import time
 

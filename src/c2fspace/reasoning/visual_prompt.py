@@ -241,10 +241,15 @@ def overlay_region(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
     if mask.shape != image.shape[:2]:
         raise GeometryError(f"region mask {mask.shape} differs from image {image.shape[:2]}")
     out = image.copy()
-    red = np.asarray(REGION_RGB, dtype=np.float32)
-    tinted = image[mask].astype(np.float32) * (1.0 - REGION_FILL_ALPHA) + red * REGION_FILL_ALPHA
-    out[mask] = np.clip(np.rint(tinted), 0, 255).astype(np.uint8)
-    if mask.any():
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if rows.size:
+        # the tint on the mask's bounding box only: a region is a small part of the table
+        box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+        inside, window = mask[box], out[box]
+        red = np.asarray(REGION_RGB, dtype=np.float32)
+        under = window[inside].astype(np.float32)
+        tinted = under * (1.0 - REGION_FILL_ALPHA) + red * REGION_FILL_ALPHA
+        window[inside] = np.clip(np.rint(tinted), 0, 255).astype(np.uint8)
         contours, _ = cv2.findContours(
             mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
         )
@@ -397,7 +402,7 @@ def image_digest(image: np.ndarray) -> str:
     arr = np.ascontiguousarray(image)
     h = hashlib.sha256()
     h.update(f"{arr.shape}|{arr.dtype}".encode())
-    h.update(arr.tobytes())
+    h.update(memoryview(arr).cast("B"))
     return h.hexdigest()[:16]
 
 

@@ -35,7 +35,7 @@ from c2fspace.reasoning.vlm.client import (
     VLMClient,
 )
 from c2fspace.reasoning.vlm.frames import CoordinateFrame, parse_frame
-from c2fspace.reasoning.vlm.messages import encode_image, user_message
+from c2fspace.reasoning.vlm.messages import encoded, user_message
 from c2fspace.reasoning.vlm.profiles import resolve_profile
 from c2fspace.reasoning.vlm.templates import grid_note, render
 
@@ -400,13 +400,13 @@ class Picture:
     frame: CoordinateFrame
 
     def info(self) -> dict[str, Any]:
-        mime, data = encode_image(self.image)
+        sent = encoded(self.image)  # the request's own encoding, not a second one
         return {
             "sha256": image_digest(self.image),
             "width": self.layout.prompt_width,
             "height": self.layout.prompt_height,
-            "format": mime,
-            "bytes": len(data),
+            "format": sent.mime,
+            "bytes": len(sent.data),
             "scale": round(self.layout.scale_x, 6),
             "grid_step": self.layout.step,
         }

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import functools
 import hashlib
 import json
 import os
@@ -60,7 +61,10 @@ def _canonical(value: Any) -> Any:
     return value
 
 
+@functools.lru_cache(maxsize=64)
 def _data_url_digest(url: str) -> str:
+    """SHA-256 of a data URL's bytes; kept for the last pictures (a picture's URL is one
+    string object for all its requests, whose hash Python keeps, so a hit is free)."""
     _, _, payload = url.partition(",")
     try:
         raw = base64.b64decode(payload, validate=False)

@@ -20,7 +20,8 @@ SDK it adds what a benchmark run needs:
 - a persistent response cache (:mod:`.cache`) and usage counting (calls, tokens,
   seconds).
 
-Images go as base64 data URLs: PNG when it is at most PNG_MAX_BYTES, else JPEG.
+Images go as base64 data URLs: PNG when it is at most PNG_MAX_BYTES, else JPEG (photos
+and textured renders straight to JPEG; see :mod:`.messages`).
 Token counts a server does not report stay None ("not reported by server"), never 0. Model and endpoint come from the arguments or
 from ``OPENAI_BASE_URL`` / ``OPENAI_API_KEY`` as the SDK reads them.
 """
