@@ -16,6 +16,11 @@ $(BIN)/python:
 $(STAMP): pyproject.toml constraints.txt | $(BIN)/python
 	$(PIP) -q torch==2.13.0
 	$(PIP) -q -e '.[sim,dev]'
+	@# an environment that had opencv-python-headless keeps it beside the contrib build,
+	@# and the two share cv2/: reinstall the contrib build alone when ximgproc is missing
+	$(BIN)/python -c "import cv2.ximgproc" 2>/dev/null || { \
+	  $(BIN)/pip uninstall -y -q opencv-python-headless opencv-contrib-python-headless; \
+	  $(PIP) -q opencv-contrib-python-headless; }
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -259,7 +259,7 @@ class RefinerSpec:
         try:
             return cls(
                 model=GPSConfig(**d["model"]),
-                superpixels=SuperpixelConfig(**d["superpixels"]),
+                superpixels=SuperpixelConfig.from_dict(d["superpixels"]),
                 alpha=float(d["alpha"]),
                 meta=dict(d.get("meta", {})),
             )

@@ -1,5 +1,12 @@
 """SLIC superpixels on the grayscale image, and the index that reduces pixels to them.
 
+Two SLIC implementations are read (:attr:`SuperpixelConfig.method`): OpenCV's
+``ximgproc`` SLIC (the default since the weights of 2026-12: 2 iterations give
+the labelling the shipped weights were trained on in a fifth of the time) and
+scikit-image's ``slic`` (the weights before it; a weights file without a
+``method`` is read as ``"skimage"``). The weights file records which one, and
+the refiner uses the one its weights were trained on.
+
 Frame: image pixels indexed ``[y, x]``; a label image is int32 (h, w) with the
 superpixels numbered ``0 .. N-1`` without gaps. Superpixels are computed at the
 *working resolution* (:meth:`SuperpixelConfig.working_shape`): the image itself
@@ -23,10 +30,13 @@ __all__ = [
     "to_working",
     "REFERENCE_SHAPE",
     "REFERENCE_SEGMENTS",
+    "SUPERPIXEL_METHODS",
 ]
 
 REFERENCE_SHAPE = (480, 640)
 REFERENCE_SEGMENTS = 500
+#: the SLIC implementations :func:`slic_superpixels` runs
+SUPERPIXEL_METHODS = ("opencv", "skimage")
 
 
 @dataclass(frozen=True)
@@ -36,27 +46,37 @@ class SuperpixelConfig:
     Attributes:
         n_segments: requested superpixels for a 640x480 image; scaled with the
             image's pixel count for other sizes (SLIC returns roughly this many).
-        compactness: SLIC compactness for a grayscale image in [0, 1].
-        max_num_iter: SLIC iterations; 5 is close to converged on table images
-            and keeps the stage inside the speed budget.
+        compactness: scikit-image SLIC's compactness for a grayscale image in
+            [0, 1] (``method="skimage"`` only).
+        max_num_iter: SLIC iterations. OpenCV's SLIC: 2 (the oracle labelling of
+            the ground truth gains 0.01 IoU from 3 and costs 40 % more time);
+            scikit-image's: 5 (close to converged on table images).
         sigma: Gaussian pre-smoothing width, pixels of the working resolution.
         work_scale: SLIC runs on the image resized by this factor (area
             averaging) and the labels are scaled back by nearest neighbour. 0.5
             cuts SLIC's time about 4x, but on the generated benchmark the best
-            superpixel labelling of the ground truth drops from IoU 0.85 to 0.72,
-            so the default is full resolution.
+            superpixel labelling of the ground truth drops from IoU 0.85 to 0.72
+            (the ground truth follows object outlines that a coarser SLIC
+            misses), so the default is full resolution.
         max_side: the working resolution's long side: a larger image is
             downscaled (area averaging) to it before superpixels, features,
             graph and network, and the probability is projected back; 640
             keeps the 640x480 images the weights were trained on as they are.
+        method: ``"opencv"`` (``cv2.ximgproc`` SLIC; needs the
+            ``opencv-contrib-python-headless`` wheel) or ``"skimage"``.
+        ruler: OpenCV SLIC's smoothness (spatial weight against the 0-255 gray
+            difference; ``method="opencv"`` only). 20 adheres to object outlines
+            on table images better than 10 (oracle IoU 0.836 against 0.788).
     """
 
     n_segments: int = REFERENCE_SEGMENTS
     compactness: float = 0.1
-    max_num_iter: int = 5
+    max_num_iter: int = 2
     sigma: float = 0.0
     work_scale: float = 1.0
     max_side: int = max(REFERENCE_SHAPE)
+    method: str = "opencv"
+    ruler: float = 20.0
 
     def __post_init__(self) -> None:
         if self.n_segments < 2:
@@ -69,6 +89,21 @@ class SuperpixelConfig:
             raise RefinementError(f"work_scale must lie in (0, 1], got {self.work_scale}")
         if self.max_side < 16:
             raise RefinementError(f"max_side must be at least 16 pixels, got {self.max_side}")
+        if self.method not in SUPERPIXEL_METHODS:
+            raise RefinementError(
+                f"superpixel method must be one of {', '.join(SUPERPIXEL_METHODS)}, "
+                f"got {self.method!r}"
+            )
+        if self.ruler <= 0:
+            raise RefinementError(f"ruler must be positive, got {self.ruler}")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, float | str]) -> SuperpixelConfig:
+        """The settings a weights file records. A file written before the ``method``
+        field was trained on scikit-image's SLIC and reads as ``method="skimage"``."""
+        d = dict(d)
+        d.setdefault("method", "skimage")
+        return cls(**d)  # type: ignore[arg-type]
 
     def working_shape(self, shape: tuple[int, int]) -> tuple[int, int]:
         """The working resolution (h, w) of an (H, W) image: (H, W) itself when its
@@ -85,7 +120,7 @@ class SuperpixelConfig:
         scale = (shape[0] * shape[1]) / float(REFERENCE_SHAPE[0] * REFERENCE_SHAPE[1])
         return max(2, int(round(self.n_segments * scale)))
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, float | str]:
         return asdict(self)
 
 
@@ -118,10 +153,10 @@ def slic_superpixels(gray: np.ndarray, config: SuperpixelConfig | None = None) -
     """SLIC superpixels of a grayscale float (H, W) image in [0, 1].
 
     Returns int32 (H, W) labels ``0 .. N-1``, every label used, each superpixel
-    4-connected (SLIC's connectivity enforcement).
+    4-connected (SLIC's connectivity enforcement), by the implementation
+    ``config.method`` names.
     """
     import cv2
-    from skimage.segmentation import relabel_sequential, slic
 
     config = config or SuperpixelConfig()
     gray = np.asarray(gray, dtype=np.float32)
@@ -132,16 +167,10 @@ def slic_superpixels(gray: np.ndarray, config: SuperpixelConfig | None = None) -
     if config.work_scale < 1.0:
         sh, sw = max(2, round(h * config.work_scale)), max(2, round(w * config.work_scale))
         work = cv2.resize(gray, (sw, sh), interpolation=cv2.INTER_AREA)
-    labels = slic(
-        work,
-        n_segments=config.segments_for(gray.shape),
-        compactness=config.compactness,
-        max_num_iter=config.max_num_iter,
-        sigma=config.sigma,
-        channel_axis=None,
-        start_label=0,
-        enforce_connectivity=True,
-    )
+    if config.method == "opencv":
+        labels = _opencv_slic(work, config.segments_for(gray.shape), config)
+    else:
+        labels = _skimage_slic(work, config.segments_for(gray.shape), config)
     if labels.shape != (h, w):
         # nearest neighbour back to (H, W): each working pixel becomes a block,
         # which keeps every superpixel 4-connected
@@ -149,11 +178,60 @@ def slic_superpixels(gray: np.ndarray, config: SuperpixelConfig | None = None) -
         cols = np.minimum((np.arange(w) * labels.shape[1]) // w, labels.shape[1] - 1)
         labels = labels[rows[:, None], cols[None, :]]
     labels = labels.astype(np.int32, copy=False)
-    # SLIC's connectivity enforcement already numbers them 0 .. N-1 (the check
+    # connectivity enforcement usually numbers them 0 .. N-1 already (the check
     # is a bincount, the relabelling a hash table over every pixel)
     if not np.bincount(labels.ravel()).all():
+        from skimage.segmentation import relabel_sequential
+
         labels, _, _ = relabel_sequential(labels)
     return labels.astype(np.int32, copy=False)
+
+
+def _skimage_slic(work: np.ndarray, n_segments: int, config: SuperpixelConfig) -> np.ndarray:
+    """scikit-image's SLIC of a float (h, w) image in [0, 1]: int (h, w) labels from 0."""
+    from skimage.segmentation import slic
+
+    return slic(
+        work,
+        n_segments=n_segments,
+        compactness=config.compactness,
+        max_num_iter=config.max_num_iter,
+        sigma=config.sigma,
+        channel_axis=None,
+        start_label=0,
+        enforce_connectivity=True,
+    )
+
+
+def _opencv_slic(work: np.ndarray, n_segments: int, config: SuperpixelConfig) -> np.ndarray:
+    """OpenCV's ``ximgproc`` SLIC of a float (h, w) image in [0, 1]: int32 (h, w) labels.
+
+    The region size (the seeds' grid step, pixels) is ``sqrt(h w / n_segments)``
+    with ``n_segments`` the count asked for the full image (the step scales with
+    ``work_scale`` so the count stays); the gray levels go in as 0-255 uint8, the
+    scale ``ruler`` is set against; segments under a quarter of the mean size are
+    merged into a neighbour (OpenCV's connectivity enforcement, 4-neighbours).
+    """
+    import cv2
+
+    ximgproc = getattr(cv2, "ximgproc", None)
+    if ximgproc is None:
+        raise RefinementError(
+            "these refiner weights use OpenCV's SLIC superpixels (cv2.ximgproc), which this "
+            "OpenCV lacks: pip install opencv-contrib-python-headless (it replaces "
+            "opencv-python-headless)"
+        )
+    image = np.clip(np.rint(work * 255.0), 0, 255).astype(np.uint8)
+    if config.sigma > 0:
+        image = cv2.GaussianBlur(image, (0, 0), config.sigma)
+    h, w = image.shape
+    step = max(2, int(round(np.sqrt(h * w / max(1, n_segments)))))
+    slic = ximgproc.createSuperpixelSLIC(
+        image, algorithm=ximgproc.SLIC, region_size=step, ruler=float(config.ruler)
+    )
+    slic.iterate(config.max_num_iter)
+    slic.enforceLabelConnectivity(25)
+    return slic.getLabels()
 
 
 @dataclass(eq=False)

@@ -1,4 +1,4 @@
-"""How many threads the refiner's inference uses (torch intra-op and BLAS).
+"""How many threads the refiner's inference uses (torch intra-op, BLAS and OpenCV).
 
 One graph of ~500 nodes gains nothing from more threads, and spinning OpenMP or
 OpenBLAS threads slows the work around them on a small machine: ARPACK's
@@ -21,7 +21,7 @@ __all__ = ["inference_threads"]
 
 _LOCK = threading.Lock()
 _USERS = 0
-_SAVED: tuple[int, Any] | None = None
+_SAVED: tuple[int, Any, int] | None = None
 _CONTROLLER: Any = None
 
 
@@ -40,8 +40,10 @@ def _blas() -> Any:
 
 @contextlib.contextmanager
 def inference_threads(threads: int) -> Iterator[None]:
-    """Limit torch's intra-op threads and the BLAS libraries' threads to ``threads``."""
+    """Limit torch's intra-op threads, the BLAS libraries' and OpenCV's (its SLIC)
+    threads to ``threads``."""
     global _USERS, _SAVED
+    import cv2
     import torch
 
     if threads < 1:
@@ -50,8 +52,9 @@ def inference_threads(threads: int) -> Iterator[None]:
         if _USERS == 0:
             blas = _blas()
             limiter = blas.limit(limits=threads, user_api="blas") if blas is not None else None
-            _SAVED = (torch.get_num_threads(), limiter)
+            _SAVED = (torch.get_num_threads(), limiter, cv2.getNumThreads())
             torch.set_num_threads(threads)
+            cv2.setNumThreads(threads)
         _USERS += 1
     try:
         yield
@@ -59,8 +62,9 @@ def inference_threads(threads: int) -> Iterator[None]:
         with _LOCK:
             _USERS -= 1
             if _USERS == 0 and _SAVED is not None:
-                torch_threads, limiter = _SAVED
+                torch_threads, limiter, cv_threads = _SAVED
                 torch.set_num_threads(torch_threads)
+                cv2.setNumThreads(cv_threads)
                 if limiter is not None:
                     limiter.restore_original_limits()
                 _SAVED = None
