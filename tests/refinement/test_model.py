@@ -118,3 +118,26 @@ def test_soft_iou_loss_is_one_minus_the_pixel_iou_of_hard_answers():
     logits = torch.zeros(6, requires_grad=True)
     soft_iou_loss(logits, targets, counts, batch, 2).backward()
     assert (logits.grad[targets == 1] < 0).all() and (logits.grad[targets == 0] > 0).all()
+
+
+def test_the_one_graph_inference_path_gives_pyg_s_gpsconv_output():
+    """Eval with ``batch=None`` runs ``_gps_layer_one_graph``; a batch of one graph runs
+    PyG's ``GPSConv`` (``to_dense_batch``, padding mask); the two must agree, also with
+    trained-looking norms (random running statistics) and a learnt GINE eps."""
+    torch.manual_seed(2)
+    rng = np.random.default_rng(2)
+    model = GPSRefiner(GPSConfig(node_features=NODE_FEATURES)).eval()
+    for module in model.modules():
+        if isinstance(module, torch.nn.BatchNorm1d):
+            module.running_mean.uniform_(-1, 1)
+            module.running_var.uniform_(0.5, 2)
+    for layer in model.layers:
+        layer.conv.eps = torch.nn.Parameter(torch.tensor([0.3]))
+    n = 200
+    ei, ea = _random_graph(n, rng)
+    x, pe = torch.rand(n, NODE_FEATURES), torch.rand(n, 8)
+    with torch.inference_mode():
+        ours = model(x, pe, ei, ea, None)
+        pyg = model(x, pe, ei, ea, torch.zeros(n, dtype=torch.long))
+    torch.testing.assert_close(ours, pyg, atol=1e-5, rtol=1e-5)
+    assert (ours - pyg).abs().max() < 1e-4 and ours.std() > 0  # a real output, not constant

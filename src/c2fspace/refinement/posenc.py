@@ -13,11 +13,16 @@ and so does not suffer from BLAS threads competing on a busy 2-core machine.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from c2fspace.core.errors import RefinementError
 
-__all__ = ["laplacian_pe", "random_sign_flip"]
+if TYPE_CHECKING:
+    import scipy.sparse
+
+__all__ = ["laplacian_pe", "normalised_laplacian", "random_sign_flip"]
 
 _DENSE_LIMIT = 64
 
@@ -31,27 +36,17 @@ def laplacian_pe(edge_index: np.ndarray, n: int, k: int = 8) -> np.ndarray:
         k: number of eigenvectors.
     """
     import scipy.linalg
-    import scipy.sparse
     import scipy.sparse.linalg
 
     if k < 1 or n < 1:
         raise RefinementError(f"need k >= 1 and n >= 1, got k={k}, n={n}")
-    edge_index = np.asarray(edge_index)
-    adj = scipy.sparse.coo_matrix(
-        (np.ones(edge_index.shape[1], dtype=np.float64), (edge_index[0], edge_index[1])),
-        shape=(n, n),
-    ).tocsr()
-    adj.data[:] = 1.0  # duplicate entries count once
-    deg = np.asarray(adj.sum(axis=1)).ravel()
-    inv_sqrt = np.where(deg > 0, 1.0 / np.sqrt(np.maximum(deg, 1e-12)), 0.0)
-    norm_adj = scipy.sparse.diags(inv_sqrt) @ adj @ scipy.sparse.diags(inv_sqrt)
-    lap = scipy.sparse.identity(n) - norm_adj
+    lap = normalised_laplacian(edge_index, n)
     m = min(k + 1, n)
     if n <= _DENSE_LIMIT:
         _, vecs = scipy.linalg.eigh(lap.toarray(), subset_by_index=[0, m - 1], driver="evr")
     else:
         v0 = np.linspace(1.0, 2.0, n)  # fixed start: same graph, same answer
-        vals, vecs = scipy.sparse.linalg.eigsh(lap.tocsc(), k=m, sigma=-1e-3, which="LM", v0=v0)
+        vals, vecs = scipy.sparse.linalg.eigsh(lap, k=m, sigma=-1e-3, which="LM", v0=v0)
         vecs = vecs[:, np.argsort(vals)]
     rows = np.argmax(np.abs(vecs), axis=0)
     vecs = vecs * np.sign(vecs[rows, np.arange(vecs.shape[1])])[None, :]
@@ -59,6 +54,30 @@ def laplacian_pe(edge_index: np.ndarray, n: int, k: int = 8) -> np.ndarray:
     useful = vecs[:, 1:m]
     pe[:, : useful.shape[1]] = useful
     return pe
+
+
+def normalised_laplacian(edge_index: np.ndarray, n: int) -> scipy.sparse.csc_matrix:
+    """``I - D^-1/2 A D^-1/2`` of an undirected graph as a float64 (n, n) CSC matrix.
+
+    ``edge_index`` int64 (2, E) lists each edge in both directions; duplicates count
+    once and self loops are ignored. Built in one step from the edge list (an isolated
+    node keeps its 1 on the diagonal), not by sparse products: the same values, a
+    fraction of the time at ~500 nodes.
+    """
+    import scipy.sparse
+
+    edge_index = np.asarray(edge_index, dtype=np.int64)
+    keys = np.unique(edge_index[0] * n + edge_index[1])
+    src, dst = keys // n, keys % n
+    off = src != dst
+    src, dst = src[off], dst[off]
+    deg = np.bincount(src, minlength=n).astype(np.float64)
+    inv_sqrt = np.where(deg > 0, 1.0 / np.sqrt(np.maximum(deg, 1e-12)), 0.0)
+    diag = np.arange(n)
+    rows = np.concatenate([src, diag])
+    cols = np.concatenate([dst, diag])
+    values = np.concatenate([-(inv_sqrt[src] * inv_sqrt[dst]), np.ones(n)])
+    return scipy.sparse.csc_matrix((values, (rows, cols)), shape=(n, n))
 
 
 def random_sign_flip(pe: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -135,7 +135,7 @@ class PreparedImage:
         row_rep = np.bincount(rows.ravel().astype(np.int64), minlength=h)
         col_rep = np.bincount(cols.ravel().astype(np.int64), minlength=w)
         weights = (row_rep[:, None] * col_rep[None, :]).ravel()
-        counts = np.bincount(self.index.labels.ravel(), weights=weights, minlength=self.n)
+        counts = np.bincount(self.index.flat, weights=weights, minlength=self.n)
         return np.rint(counts).astype(np.int64)
 
     def objects(self, object_mask: np.ndarray | None) -> ObjectLayout | None:

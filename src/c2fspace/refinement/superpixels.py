@@ -16,6 +16,7 @@ so that the graph stays near ``n_segments`` nodes however large the photo.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -234,6 +235,17 @@ def _opencv_slic(work: np.ndarray, n_segments: int, config: SuperpixelConfig) ->
     return slic.getLabels()
 
 
+@functools.lru_cache(maxsize=4)
+def _pixel_coordinates(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flat float64 x and y of every pixel of an (h, w) image, (h*w,) each, read-only
+    (kept for the last few sizes: building them costs as much as using them)."""
+    xs = np.tile(np.arange(w, dtype=np.float64), h)
+    ys = np.repeat(np.arange(h, dtype=np.float64), w)
+    xs.flags.writeable = False
+    ys.flags.writeable = False
+    return xs, ys
+
+
 @dataclass(eq=False)
 class SuperpixelIndex:
     """Pixels grouped by superpixel, for vectorised per-superpixel reductions.
@@ -244,6 +256,11 @@ class SuperpixelIndex:
         order: int64 (H*W,) flat pixel indices sorted by superpixel (stable).
         starts: int64 (n,) offset of each superpixel's first pixel in ``order``.
         counts: int64 (n,) pixels per superpixel (all positive).
+
+    ``flat`` (property) is the labels as a flat native-integer (intp) array, made
+    once: numpy's gathers and ``bincount`` cast int32 indices on every call, which
+    costs more than the work itself (painting 480 values on 640x480 pixels: 0.8 ms
+    with intp labels, 6 ms with int32 ones).
     """
 
     labels: np.ndarray
@@ -252,6 +269,16 @@ class SuperpixelIndex:
     starts: np.ndarray
     counts: np.ndarray
     _centroids: np.ndarray | None = field(default=None, repr=False)
+    _flat: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def flat(self) -> np.ndarray:
+        """intp (H*W,) superpixel of each pixel, row-major (read-only)."""
+        if self._flat is None:
+            flat = self.labels.ravel().astype(np.intp)
+            flat.flags.writeable = False
+            self._flat = flat
+        return self._flat
 
     @classmethod
     def from_labels(cls, labels: np.ndarray) -> SuperpixelIndex:
@@ -277,7 +304,7 @@ class SuperpixelIndex:
 
     def mean(self, values: np.ndarray) -> np.ndarray:
         """Per-superpixel mean of a float (H, W) map: float32 (n,)."""
-        sums = np.bincount(self.labels.ravel(), weights=values.ravel(), minlength=self.n)
+        sums = np.bincount(self.flat, weights=np.ravel(values), minlength=self.n)
         return (sums / self.counts).astype(np.float32)
 
     def stats(self, values: np.ndarray) -> np.ndarray:
@@ -295,20 +322,19 @@ class SuperpixelIndex:
 
     def fraction(self, mask: np.ndarray) -> np.ndarray:
         """Fraction of each superpixel's pixels inside a bool (H, W) mask: float32 (n,)."""
-        inside = np.bincount(
-            self.labels.ravel(), weights=np.asarray(mask, bool).ravel(), minlength=self.n
-        )
+        inside = np.bincount(self.flat, weights=np.asarray(mask, bool).ravel(), minlength=self.n)
         return (inside / self.counts).astype(np.float32)
 
     def centroids(self) -> np.ndarray:
         """Centroid ``(x, y)`` of each superpixel in pixels: float32 (n, 2) (computed once)."""
         if self._centroids is None:
             h, w = self.shape
-            # pixels sorted by superpixel: their x and y are the flat index's
-            # remainder and quotient, summed per superpixel with reduceat
-            ys, xs = np.divmod(self.order, w)
-            cx = np.add.reduceat(xs, self.starts) / self.counts
-            cy = np.add.reduceat(ys, self.starts) / self.counts
+            # pixel x and y summed per superpixel by bincount (exact: integer sums far
+            # below 2**53), ~3x faster than a divmod of the sorted flat indices
+            flat = self.flat
+            xs, ys = _pixel_coordinates(h, w)
+            cx = np.bincount(flat, weights=xs, minlength=self.n) / self.counts
+            cy = np.bincount(flat, weights=ys, minlength=self.n) / self.counts
             self._centroids = np.stack([cx, cy], axis=1).astype(np.float32)
         return self._centroids.copy()
 
@@ -317,4 +343,4 @@ class SuperpixelIndex:
         node_values = np.asarray(node_values)
         if node_values.shape != (self.n,):
             raise RefinementError(f"expected {self.n} node values, got shape {node_values.shape}")
-        return node_values[self.labels]
+        return node_values[self.flat].reshape(self.labels.shape)

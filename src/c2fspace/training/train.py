@@ -145,7 +145,7 @@ def build_examples(
             continue
         targets = superpixel_targets(prep.index, gt)
         object_mask = scene.object_mask() if objects else None
-        gt_in = np.bincount(prep.index.labels.ravel(), weights=gt.ravel(), minlength=prep.n)
+        gt_in = np.bincount(prep.index.flat, weights=gt.ravel(), minlength=prep.n)
         cents = np.array([o.centroid for o in scene.objects], dtype=np.float64).reshape(-1, 2)
         symbolic = (
             symbolic_prior(reasoner, scene, sample.instruction)
