@@ -1,11 +1,12 @@
 """Golden-output regression test of the shipped refiner weights.
 
-The shipped weights (``src/c2fspace/refinement/weights/default.pt``) must load
-and give the same output twice, and the same output as when they were shipped:
-a summary of the refined map of a seeded synthetic 640x480 image is stored in
-``golden_refiner.json`` beside this file.
+Each shipped weights file (``src/c2fspace/refinement/weights/default.pt`` and
+``fast.pt``) must load and give the same output twice, and the same output as
+when it was shipped: a summary of the refined map of a seeded synthetic 640x480
+image is stored in ``golden_refiner.json`` (default) and
+``golden_refiner_fast.json`` beside this file.
 
-Regenerate it after retraining the shipped weights (and only then) with::
+Regenerate them after retraining shipped weights (and only then) with::
 
     .venv/bin/python tests/refinement/test_shipped_weights.py
 """
@@ -16,24 +17,28 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from c2fspace.bench.eval.speed import speed_inputs
-from c2fspace.refinement import DEFAULT_WEIGHTS, Refiner
+from c2fspace.refinement import DEFAULT_WEIGHTS, SHIPPED_WEIGHTS, Refiner
 
-GOLDEN = Path(__file__).with_name("golden_refiner.json")
+GOLDEN = {
+    "default": Path(__file__).with_name("golden_refiner.json"),
+    "fast": Path(__file__).with_name("golden_refiner_fast.json"),
+}
 
 
-def golden_summary() -> dict:
-    """Refine the first seeded synthetic speed input with the shipped weights; summarise."""
+def golden_summary(name: str = "default") -> dict:
+    """Refine the first seeded synthetic speed input with shipped weights; summarise."""
     import torch
 
     torch.set_num_threads(1)
-    refiner = Refiner.load()
+    refiner = Refiner.load(name)
     image, coarse = speed_inputs(None, 1, seed=0)[0]
     region = refiner.refine(image, coarse)
     p = region.probability.astype(np.float64)
     return {
-        "weights_bytes": DEFAULT_WEIGHTS.stat().st_size,
+        "weights_bytes": SHIPPED_WEIGHTS[name].stat().st_size,
         "alpha": refiner.spec.alpha,
         "n_superpixels": region.trace["refinement"]["n_superpixels"],
         "probability_mean": float(p.mean()),
@@ -50,10 +55,17 @@ def test_shipped_weights_load_and_are_small():
     assert 0.0 <= refiner.spec.alpha <= 1.0
 
 
-def test_shipped_weights_give_the_same_output_twice_and_the_golden_one():
-    first, second = golden_summary(), golden_summary()
+def test_the_fast_weights_use_opencv_superpixels_and_the_default_ones_scikit_image():
+    assert Refiner.load("fast").spec.superpixels.method == "opencv"
+    assert Refiner.load("default").spec.superpixels.method == "skimage"
+    assert Refiner.load("default").weights == DEFAULT_WEIGHTS
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED_WEIGHTS))
+def test_shipped_weights_give_the_same_output_twice_and_the_golden_one(name):
+    first, second = golden_summary(name), golden_summary(name)
     assert first == second
-    golden = json.loads(GOLDEN.read_text())
+    golden = json.loads(GOLDEN[name].read_text())
     assert first["weights_bytes"] == golden["weights_bytes"], "weights changed: regenerate"
     assert first["n_superpixels"] == golden["n_superpixels"]
     # Otsu's threshold may move a superpixel across on another CPU's float rounding
@@ -65,5 +77,9 @@ def test_shipped_weights_give_the_same_output_twice_and_the_golden_one():
 
 
 if __name__ == "__main__":
-    GOLDEN.write_text(json.dumps(golden_summary(), indent=2) + "\n")
-    print(f"wrote {GOLDEN}")
+    import sys
+
+    # the names to regenerate (default: all), e.g. `... test_shipped_weights.py fast`
+    for shipped in sys.argv[1:] or sorted(GOLDEN):
+        GOLDEN[shipped].write_text(json.dumps(golden_summary(shipped), indent=2) + "\n")
+        print(f"wrote {GOLDEN[shipped]}")

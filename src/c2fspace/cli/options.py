@@ -188,7 +188,10 @@ def vlm_fields(
 def weights_option() -> Any:
     """``--weights``: the refiner weights file."""
     return typer.Option(
-        None, "--weights", help="Refiner weights file (default: the shipped weights)."
+        None,
+        "--weights",
+        help="Refiner weights: a file, or shipped weights by name: default (the most "
+        "accurate), fast (OpenCV superpixels: about half the cold time, 0.02 less val IoU).",
     )
 
 

@@ -10,7 +10,15 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["Refiner", "RefinerSpec", "otsu_mask", "prepare_image", "DEFAULT_WEIGHTS"]
+__all__ = [
+    "Refiner",
+    "RefinerSpec",
+    "otsu_mask",
+    "prepare_image",
+    "DEFAULT_WEIGHTS",
+    "SHIPPED_WEIGHTS",
+    "resolve_weights",
+]
 
 
 def __getattr__(name: str) -> Any:

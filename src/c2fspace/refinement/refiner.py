@@ -57,7 +57,9 @@ from c2fspace.refinement.weights_file import check_document, load_state
 
 __all__ = [
     "DEFAULT_WEIGHTS",
+    "SHIPPED_WEIGHTS",
     "PreparedImage",
+    "resolve_weights",
     "Refiner",
     "RefinerSpec",
     "centre_map",
@@ -67,6 +69,14 @@ __all__ = [
 ]
 
 DEFAULT_WEIGHTS = Path(__file__).parent / "weights" / "default.pt"
+#: the weights shipped in the package, by the name ``--weights`` also takes:
+#: ``default`` (scikit-image SLIC, the most accurate) and ``fast`` (OpenCV SLIC,
+#: 2 iterations: a cold refinement in about half the time for 0.02 less val IoU;
+#: docs/model_card.md)
+SHIPPED_WEIGHTS = {
+    "default": DEFAULT_WEIGHTS,
+    "fast": Path(__file__).parent / "weights" / "fast.pt",
+}
 _CACHE_SIZE = 8
 #: share of the coarse centre-distance map in the returned probability map: it
 #: only orders pixels within (nearly) equally probable superpixels; the mask is
@@ -269,6 +279,18 @@ class RefinerSpec:
             raise RefinementError(f"weights file has an invalid spec: {exc}") from exc
 
 
+def resolve_weights(weights: Path | str | None) -> Path:
+    """The weights file ``weights`` names: ``None`` is the shipped default, a name of
+    :data:`SHIPPED_WEIGHTS` (``"default"``, ``"fast"``) a shipped file unless a file
+    of that name exists in the working directory, anything else a path."""
+    if weights is None:
+        return DEFAULT_WEIGHTS
+    path = Path(weights)
+    if str(weights) in SHIPPED_WEIGHTS and not path.is_file():
+        return SHIPPED_WEIGHTS[str(weights)]
+    return path
+
+
 def save_weights(path: Path, model: GPSRefiner, spec: RefinerSpec) -> None:
     """Write ``path`` (state dict + spec) and ``path.with_suffix('.json')`` (the spec, readable)."""
     import torch
@@ -326,19 +348,22 @@ class Refiner:
     # ------------------------------------------------------------------ loading
     @classmethod
     def load(cls, weights: Path | str | None = None, **kwargs: Any) -> Refiner:
-        """Load a weights file written by ``c2fspace refiner train`` (None: the shipped default).
+        """Load a weights file written by ``c2fspace refiner train``, or shipped weights by
+        name (:func:`resolve_weights`: None or ``"default"``, ``"fast"``).
 
         ``kwargs`` go to the constructor (``threads``: torch and BLAS threads of
         the inference, default 1; ``centre_weight``).
         """
         import torch
 
-        path = Path(weights) if weights is not None else DEFAULT_WEIGHTS
+        path = resolve_weights(weights)
         if not path.is_file():
+            shipped = path in SHIPPED_WEIGHTS.values()
             hint = (
-                "train one with `c2fspace refiner train --data DIR --out PATH`"
-                if weights is not None
-                else "the package's default weights are missing; reinstall c2fspace or pass --weights"
+                "the package's shipped weights are missing; reinstall c2fspace or pass --weights"
+                if shipped
+                else "train one with `c2fspace refiner train --data DIR --out PATH`, or name "
+                f"shipped weights: {', '.join(SHIPPED_WEIGHTS)}"
             )
             raise RefinementError(f"refiner weights not found: {path}; {hint}")
         try:

@@ -19,7 +19,7 @@ def prior_sweep_command(
         "1 the noise the refiner is trained on.",
     ),
     weights: Path | None = typer.Option(
-        None, "--weights", help="Refiner weights (default: the shipped ones)."
+        None, "--weights", help="Refiner weights: a file or a shipped name (default, fast)."
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of the perturbed priors."),
     limit: int | None = typer.Option(None, "--limit", min=1, help="Only the first N samples."),

@@ -16,7 +16,7 @@ def serve_load(
     scenes: int = typer.Option(4, "--scenes", help="Generated scenes the requests cycle over."),
     seed: int = typer.Option(0, "--seed", help="Generator seed of the scenes."),
     weights: Path | None = typer.Option(
-        None, "--weights", help="Refiner weights (default: the shipped ones)."
+        None, "--weights", help="Refiner weights: a file or a shipped name (default, fast)."
     ),
     timeout: float = typer.Option(600.0, "--timeout", help="Seconds the whole run may take."),
     out: Path | None = typer.Option(None, "--out", help="Also write the report here as JSON."),

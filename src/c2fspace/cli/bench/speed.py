@@ -36,7 +36,7 @@ def speed(
         "320x240,640x480,1280x960,1920x1440", "--sizes", help="Image sizes, WxH, comma-separated."
     ),
     weights: Path | None = typer.Option(
-        None, "--weights", help="Refiner weights (default: the shipped ones)."
+        None, "--weights", help="Refiner weights: a file or a shipped name (default, fast)."
     ),
     against: list[Path] = typer.Option(
         [],
