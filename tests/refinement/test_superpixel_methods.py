@@ -48,8 +48,8 @@ def test_both_methods_give_sequential_connected_superpixels_near_the_asked_count
 
 def test_the_methods_differ_and_each_is_deterministic():
     gray = grayscale(_table(1))
-    cv_a = slic_superpixels(gray, SuperpixelConfig(method="opencv"))
-    cv_b = slic_superpixels(gray, SuperpixelConfig(method="opencv"))
+    cv_a = slic_superpixels(gray, SuperpixelConfig.for_method("opencv"))
+    cv_b = slic_superpixels(gray, SuperpixelConfig.for_method("opencv"))
     sk = slic_superpixels(gray, SuperpixelConfig(method="skimage", max_num_iter=5))
     np.testing.assert_array_equal(cv_a, cv_b)
     assert not np.array_equal(cv_a, sk)
@@ -57,20 +57,21 @@ def test_the_methods_differ_and_each_is_deterministic():
 
 def test_more_iterations_move_the_opencv_boundaries():
     gray = grayscale(_table(2))
-    one = slic_superpixels(gray, SuperpixelConfig(max_num_iter=1))
-    four = slic_superpixels(gray, SuperpixelConfig(max_num_iter=4))
+    one = slic_superpixels(gray, SuperpixelConfig.for_method("opencv", 1))
+    four = slic_superpixels(gray, SuperpixelConfig.for_method("opencv", 4))
     assert not np.array_equal(one, four)
 
 
 def test_a_weights_spec_without_a_method_is_read_as_scikit_image():
-    d = SuperpixelConfig().to_dict()
-    assert d["method"] == "opencv"
+    d = SuperpixelConfig.for_method("opencv").to_dict()
+    assert d["method"] == "opencv" and d["max_num_iter"] == 2
     del d["method"]
     assert SuperpixelConfig.from_dict(d).method == "skimage"
-    spec = RefinerSpec().to_dict()
+    fast = RefinerSpec(superpixels=SuperpixelConfig.for_method("opencv"))
+    spec = fast.to_dict()
     del spec["superpixels"]["method"]
     assert RefinerSpec.from_dict(spec).superpixels.method == "skimage"
-    assert RefinerSpec.from_dict(RefinerSpec().to_dict()).superpixels.method == "opencv"
+    assert RefinerSpec.from_dict(fast.to_dict()).superpixels.method == "opencv"
 
 
 def test_bad_settings_are_refused():
@@ -78,6 +79,10 @@ def test_bad_settings_are_refused():
         SuperpixelConfig(method="watershed")
     with pytest.raises(RefinementError, match="ruler"):
         SuperpixelConfig(ruler=0)
+    with pytest.raises(RefinementError, match="method"):
+        SuperpixelConfig.for_method("felzenszwalb")
+    assert SuperpixelConfig.for_method("skimage") == SuperpixelConfig()
+    assert SuperpixelConfig.for_method("opencv", iterations=3).max_num_iter == 3
 
 
 def test_an_opencv_without_ximgproc_gets_an_actionable_error(monkeypatch):

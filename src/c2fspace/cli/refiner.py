@@ -69,6 +69,17 @@ def train(
         help="Give the network the joint object mask's node features and the "
         "reference-object frame (20 node features instead of 10; see docs/model_card.md).",
     ),
+    superpixels: str = typer.Option(
+        _D["superpixels"].method,
+        "--superpixels",
+        help="SLIC implementation: skimage (the default weights) or opencv (the fast "
+        "weights; needs opencv-contrib-python-headless).",
+    ),
+    slic_iterations: int | None = typer.Option(
+        None,
+        "--slic-iterations",
+        help="SLIC iterations (default: 5 for skimage, 2 for opencv).",
+    ),
     threads: int = typer.Option(
         _D["threads"], "--threads", help="torch CPU threads (1: robust on a busy 2-core machine)."
     ),
@@ -82,6 +93,7 @@ def train(
     from c2fspace.core.errors import RefinementError
     from c2fspace.refinement.features import BASE_NODE_FEATURES, NODE_FEATURES
     from c2fspace.refinement.model import GPSConfig
+    from c2fspace.refinement.superpixels import SuperpixelConfig
     from c2fspace.training.train import TrainConfig, train_refiner
 
     try:
@@ -104,6 +116,7 @@ def train(
         alphas=alpha_values,
         threads=threads,
         max_samples=max_samples,
+        superpixels=SuperpixelConfig.for_method(superpixels, slic_iterations),
         model=GPSConfig(
             hidden=hidden,
             layers=layers,

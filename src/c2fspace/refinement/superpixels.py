@@ -1,11 +1,12 @@
 """SLIC superpixels on the grayscale image, and the index that reduces pixels to them.
 
-Two SLIC implementations are read (:attr:`SuperpixelConfig.method`): OpenCV's
-``ximgproc`` SLIC (the default since the weights of 2026-12: 2 iterations give
-the labelling the shipped weights were trained on in a fifth of the time) and
-scikit-image's ``slic`` (the weights before it; a weights file without a
-``method`` is read as ``"skimage"``). The weights file records which one, and
-the refiner uses the one its weights were trained on.
+Two SLIC implementations are read (:attr:`SuperpixelConfig.method`):
+scikit-image's ``slic`` (the default, 5 iterations: the shipped ``default``
+weights; a weights file without a ``method`` is read as ``"skimage"``) and
+OpenCV's ``ximgproc`` SLIC (2 iterations: the shipped ``fast`` weights, a
+labelling in a fraction of the time whose best fit of the ground truth is 0.03
+IoU lower). The weights file records which one, and the refiner uses the one
+its weights were trained on.
 
 Frame: image pixels indexed ``[y, x]``; a label image is int32 (h, w) with the
 superpixels numbered ``0 .. N-1`` without gaps. Superpixels are computed at the
@@ -49,9 +50,9 @@ class SuperpixelConfig:
             image's pixel count for other sizes (SLIC returns roughly this many).
         compactness: scikit-image SLIC's compactness for a grayscale image in
             [0, 1] (``method="skimage"`` only).
-        max_num_iter: SLIC iterations. OpenCV's SLIC: 2 (the oracle labelling of
-            the ground truth gains 0.01 IoU from 3 and costs 40 % more time);
-            scikit-image's: 5 (close to converged on table images).
+        max_num_iter: SLIC iterations: scikit-image's 5 (close to converged on
+            table images); OpenCV's 2 in :meth:`for_method` (the best superpixel
+            labelling of the ground truth gains 0.01 IoU from 3 and costs 40 % more time).
         sigma: Gaussian pre-smoothing width, pixels of the working resolution.
         work_scale: SLIC runs on the image resized by this factor (area
             averaging) and the labels are scaled back by nearest neighbour. 0.5
@@ -63,8 +64,8 @@ class SuperpixelConfig:
             downscaled (area averaging) to it before superpixels, features,
             graph and network, and the probability is projected back; 640
             keeps the 640x480 images the weights were trained on as they are.
-        method: ``"opencv"`` (``cv2.ximgproc`` SLIC; needs the
-            ``opencv-contrib-python-headless`` wheel) or ``"skimage"``.
+        method: ``"skimage"`` or ``"opencv"`` (``cv2.ximgproc`` SLIC; needs the
+            ``opencv-contrib-python-headless`` wheel).
         ruler: OpenCV SLIC's smoothness (spatial weight against the 0-255 gray
             difference; ``method="opencv"`` only). 20 adheres to object outlines
             on table images better than 10 (oracle IoU 0.836 against 0.788).
@@ -72,11 +73,11 @@ class SuperpixelConfig:
 
     n_segments: int = REFERENCE_SEGMENTS
     compactness: float = 0.1
-    max_num_iter: int = 2
+    max_num_iter: int = 5
     sigma: float = 0.0
     work_scale: float = 1.0
     max_side: int = max(REFERENCE_SHAPE)
-    method: str = "opencv"
+    method: str = "skimage"
     ruler: float = 20.0
 
     def __post_init__(self) -> None:
@@ -97,6 +98,17 @@ class SuperpixelConfig:
             )
         if self.ruler <= 0:
             raise RefinementError(f"ruler must be positive, got {self.ruler}")
+
+    @classmethod
+    def for_method(cls, method: str, iterations: int | None = None) -> SuperpixelConfig:
+        """The settings of ``method``'s shipped weights (scikit-image: 5 iterations,
+        OpenCV: 2), with ``iterations`` instead when given."""
+        preset = {"skimage": 5, "opencv": 2}
+        if method not in preset:
+            raise RefinementError(
+                f"superpixel method must be one of {', '.join(SUPERPIXEL_METHODS)}, got {method!r}"
+            )
+        return cls(method=method, max_num_iter=iterations or preset[method])
 
     @classmethod
     def from_dict(cls, d: dict[str, float | str]) -> SuperpixelConfig:
