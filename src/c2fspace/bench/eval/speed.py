@@ -193,7 +193,9 @@ def speed_report(
         sizes: (H, W) image sizes, timed in increasing order.
         n: images per size (the same ones for every tree).
         data: benchmark directory whose scenes to use (default: synthetic images).
-        weights: refiner weights for every tree (default: each tree's shipped ones).
+        weights: refiner weights of this tree, a file or a shipped name (default: the
+            shipped default); each tree of ``against`` runs its own shipped default, so a
+            comparison with an older checkout is of what each ships.
         against: ``src`` directories of other checkouts to time the same way.
         rounds: passes over the images (each image's cold and warm runs per pass).
 
@@ -219,7 +221,10 @@ def speed_report(
     trees: dict[str, dict[str, Any]] = {name: {} for name in srcs}
     with tempfile.TemporaryDirectory() as tmp:
         saved = save_inputs(Path(tmp) / "inputs.npz", inputs)
-        probes = {name: _Probe(saved, src, weights) for name, src in srcs.items()}
+        probes = {
+            name: _Probe(saved, src, weights if name == "this" else None)
+            for name, src in srcs.items()
+        }
         try:
             for shape in sizes:
                 names = list(probes)

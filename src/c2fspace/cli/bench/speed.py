@@ -36,7 +36,10 @@ def speed(
         "320x240,640x480,1280x960,1920x1440", "--sizes", help="Image sizes, WxH, comma-separated."
     ),
     weights: Path | None = typer.Option(
-        None, "--weights", help="Refiner weights: a file or a shipped name (default, fast)."
+        None,
+        "--weights",
+        help="Refiner weights of this tree: a file or a shipped name (default, fast); "
+        "--against trees run their own shipped default.",
     ),
     against: list[Path] = typer.Option(
         [],
