@@ -6,6 +6,8 @@ grounded program (relations, anchor object ids, distances) equals the intended o
 a set of clauses; a ``!`` line passes when the parser or the resolver rejects it.
 
     python tests/reasoning/heldout.py [--show]   # pass rate on the odd and even lines
+    python tests/reasoning/heldout.py --fresh [--show]   # the same for fresh_sentences.txt
+    python tests/reasoning/heldout.py --fresh-b [--show]  # ... and fresh_sentences_b.txt
 """
 
 from __future__ import annotations
@@ -21,7 +23,11 @@ from c2fspace.reasoning.symbolic import parse_instruction
 from c2fspace.reasoning.symbolic.solver import ground_query
 
 DATA = Path(__file__).parent / "data" / "heldout_sentences.txt"
-SCENES = Path(__file__).parent / "data" / "heldout_scenes"  # copies of generated scenes
+FRESH = Path(__file__).parent / "data" / "fresh_sentences.txt"
+FRESH_B = Path(__file__).parent / "data" / "fresh_sentences_b.txt"
+#: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
+SCENES = Path(__file__).parent / "data" / "heldout_scenes"
+FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
 _SIDE = {"top": "above", "bottom": "below", "left": "left", "right": "right"}
 _DIRS = ("left", "right", "above", "below")
 
@@ -64,7 +70,11 @@ def canonical(expected: str) -> frozenset[str] | None:
 
 @cache
 def scene(scene_id: str):
-    return load_scene(SCENES / f"scene-{scene_id}.json")
+    for folder in (SCENES, FRESH_SCENES):
+        path = folder / f"scene-{scene_id}.json"
+        if path.is_file():
+            return load_scene(path)
+    raise FileNotFoundError(f"no scene-{scene_id}.json in {SCENES} or {FRESH_SCENES}")
 
 
 def program(text: str, scene_id: str) -> frozenset[str]:
@@ -109,7 +119,8 @@ def check(item: Item) -> tuple[bool, str]:
 
 
 def main(argv: list[str]) -> int:
-    items = load_items()
+    path = FRESH_B if "--fresh-b" in argv else FRESH if "--fresh" in argv else DATA
+    items = load_items(path)
     res = {"odd": [0, 0], "even": [0, 0]}
     for it in items:
         ok, why = check(it)
