@@ -15,6 +15,10 @@ point: the region's placement point when set, else the most probable pixel (the 
 nearest the centroid of the pixels within 2 % of the maximum).
 
     PYTHONPATH=src python tests/reasoning/peer_tabletop.py [--n 240] [--seed 0] [--show 20]
+    PYTHONPATH=src python tests/reasoning/peer_tabletop.py --programs [--n 240] [--seed 0]
+
+``--programs`` checks only the language (seconds, no refiner): whether each task's
+parsed program, grounded in its scene, names the task's own clauses and objects.
 """
 
 from __future__ import annotations
@@ -439,6 +443,51 @@ def evaluate(tasks: list[Task], grounder=None) -> list[tuple[Task, str, str]]:
     return [(t, *run_task(grounder, t)) for t in tasks]
 
 
+def intended_program(task: Task) -> frozenset[str]:
+    """The task's clauses as ``relation:ids`` strings (a diagonal is its two relations;
+    ids are the scene's object ids)."""
+    out = set()
+    for rel, ids in task.clauses:
+        names = ",".join(str(i + 1) for i in sorted(ids))
+        for part in rel.split("-"):
+            out.add(f"{part}:{names}")
+    return frozenset(out)
+
+
+def parsed_program(task: Task) -> frozenset[str]:
+    """The symbolic parser's program for the task, grounded in its scene (raises a
+    C2FSpaceError when it does not parse or resolve)."""
+    from c2fspace.reasoning.symbolic import parse_instruction
+    from c2fspace.reasoning.symbolic.solver import ground_query
+
+    g = ground_query(parse_instruction(task.instruction), task.scene)
+    out = set()
+    for c in g.query.clauses:
+        ids = sorted(o.id for a in c.anchors for o in g.of(a).objects)
+        out.add(f"{c.relation}:{','.join(map(str, ids))}")
+    return frozenset(out)
+
+
+def check_programs(tasks: list[Task], show: int = 0) -> str:
+    """How many tasks the parser reads as intended (the language alone)."""
+    ok, lines = 0, []
+    for t in tasks:
+        want = intended_program(t)
+        try:
+            got = parsed_program(t)
+            why = " ; ".join(sorted(got))
+        except C2FSpaceError as e:
+            got, why = None, f"{type(e).__name__}: {str(e)[:150]}"
+        if got == want:
+            ok += 1
+        elif len(lines) < show:
+            lines.append(
+                f"  {t.instruction!r}\n    want {' ; '.join(sorted(want))}\n    got  {why}"
+            )
+    head = f"programs as intended: {ok}/{len(tasks)} = {100 * ok / len(tasks):.1f} %"
+    return "\n".join([head, *lines])
+
+
 def report(results, show: int = 0) -> str:
     lines = []
     by_len, by_rel, kinds = defaultdict(list), defaultdict(list), Counter()
@@ -485,8 +534,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n", type=int, default=240)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--show", type=int, default=0, help="print this many failures")
+    ap.add_argument("--programs", action="store_true", help="check only the parsed programs")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
+    if a.programs:
+        print(check_programs(make_tasks(a.n, a.seed), a.show))
+        print(f"({time.perf_counter() - t0:.1f} s)")
+        return 0
     results = evaluate(make_tasks(a.n, a.seed))
     print(report(results, a.show))
     print(f"({time.perf_counter() - t0:.1f} s)")

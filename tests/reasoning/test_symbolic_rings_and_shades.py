@@ -77,6 +77,8 @@ def test_keeping_a_gap_then_a_relation():
         ("left of the navy block", "0010", [2]),  # the blue block, not the red one
         ("left of the charcoal bowl", "0005", [1]),
         ("left of the crimson block", "0010", [3]),
+        ("left of the lavender mug", "0005", [6]),  # a light purple, for the only (purple) mug
+        ("left of the sky blue plate", "0000", [5]),  # of the blue family, as its rim is
     ],
 )
 def test_a_shade_name_finds_the_clearly_closest_object(text, sid, want):
@@ -87,8 +89,9 @@ def test_a_shade_name_finds_the_clearly_closest_object(text, sid, want):
     ("text", "sid"),
     [
         ("left of the red block", "0000"),  # a basic word never names the brown block
-        ("left of the sky blue plate", "0000"),  # too far from the grey-blue plate
-        ("left of the lavender mug", "0005"),  # as far from the purple mug as black is
+        ("left of the olive plate", "0000"),  # a green: the plate is blue and white
+        ("left of the salmon mug", "0005"),  # a pink: the mug is purple
+        ("left of the lime block", "0004"),  # a green: the blocks are yellow
     ],
 )
 def test_a_shade_too_far_from_every_object_is_not_found(text, sid):

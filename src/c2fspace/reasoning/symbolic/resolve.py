@@ -19,7 +19,6 @@ import numpy as np
 from c2fspace.core.errors import ObjectNotFoundError
 from c2fspace.core.masks import polygon_mask
 from c2fspace.core.scene import Scene, SceneObject
-from c2fspace.reasoning.symbolic.colours import BASIC_RGB
 from c2fspace.reasoning.symbolic.lexicon import COLOURS, NOUNS, tokenize
 from c2fspace.reasoning.symbolic.query import Qualifier, Reference, Selector
 from c2fspace.reasoning.symbolic.words import word_groups
@@ -65,6 +64,52 @@ class Resolved:
         return " / ".join(o.describe() for o in self.objects)
 
 
+#: same_noun's level of a label broader than the word ("container" for "bowl")
+BROADER = 2.4
+#: noun → the outline it has seen from above ("square": block, box, tray; "round": bowl,
+#: plate, ring, cylinder, ball), for objects named only by a broader label or a related
+#: noun: "the box" is the cube, not the round container
+NOUN_SHAPES: dict[str, str] = {
+    noun: shape for shape, nouns in word_groups("noun_shapes").items() for noun in nouns
+}
+#: the convex hull of a "square" outline fills at least this much of its smallest
+#: enclosing rectangle; a "round" one at most the second (a disc fills pi / 4)
+SQUARE_FILL, ROUND_FILL = 0.9, 0.86
+
+
+def _tier(level: float) -> int:
+    """Colour chooses within a tier of noun levels: the label, a synonym or a broader
+    label (0); the head word (1); a related noun (2); any object (3)."""
+    if level <= 1 or level == BROADER:
+        return 0
+    return 1 if level <= 2 else 2 if level < 3 else 3
+
+
+def outline(obj: SceneObject) -> str | None:
+    """ "square" or "round": how much of its smallest enclosing rectangle the convex
+    hull of the object's mask fills (None when in between, or too small to tell)."""
+    import cv2
+
+    if obj.area < 30:
+        return None
+    ys, xs = np.nonzero(obj.mask)
+    pts = np.stack([xs, ys], axis=1).astype(np.float32)
+    hull = cv2.convexHull(pts)
+    (_, _), (w, h), _ = cv2.minAreaRect(hull)
+    if w * h <= 0:
+        return None
+    fill = float(cv2.contourArea(hull)) / float(w * h)
+    return "square" if fill >= SQUARE_FILL else "round" if fill <= ROUND_FILL else None
+
+
+def _shape_contradicts(noun: str, obj: SceneObject) -> bool:
+    want = NOUN_SHAPES.get(noun)
+    if want is None:
+        return False
+    have = outline(obj)
+    return have is not None and have != want
+
+
 def canonical_nouns(word: str | None) -> set[str]:
     """The lexicon's canonical nouns for a label or a noun ("cup" → {"mug"})."""
     if not word:
@@ -74,9 +119,11 @@ def canonical_nouns(word: str | None) -> set[str]:
 
 
 def same_noun(label: str | None, noun: str) -> float | None:
-    """How well ``label`` matches ``noun``: 0 exact, 1 synonym (or a category word that
-    covers it), 2 head word, 2.5 a related noun (words.json ``related_nouns``: a block for
-    "brick"), 3 any object ("the thing"), None not at all."""
+    """How well ``label`` matches ``noun``: 0 exact (or a word of the noun's one synonym
+    group: a "cube" label for "block"), 1 a synonym or a category word that covers it ("the
+    container" for a tray), 2 head word, 2.5 a label broader than the noun ("container"
+    for "bowl") or a related noun (words.json ``related_nouns``: a block for "brick"), 3
+    any object ("the thing"), None not at all."""
     if noun == "object":
         return 3
     if not label:
@@ -84,8 +131,14 @@ def same_noun(label: str | None, noun: str) -> float | None:
     lab = " ".join(tokenize(label))
     if lab == noun:
         return 0
-    if canonical_nouns(lab) & canonical_nouns(noun):
-        return 1
+    in_label, in_noun = canonical_nouns(lab), canonical_nouns(noun)
+    if in_label & in_noun:
+        if in_label == in_noun:  # a "cube" label for "the blocks": one word group
+            return 0
+        if in_label <= in_noun:  # "the container" for a tray
+            return 1
+        # a label broader than the word ("container" for "the bowl") may be one
+        return BROADER
     head_l = lab.split()[-1] if lab else ""
     head_n = noun.split()[-1]
     if head_l == head_n or canonical_nouns(head_l) & canonical_nouns(noun):
@@ -110,25 +163,27 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
     levels: dict[float, list[SceneObject]] = {}
     for obj in scene.objects:
         lv = same_noun(obj.label, ref.noun)
-        if lv is not None:
+        if lv is not None and not (lv >= BROADER and _shape_contradicts(ref.noun, obj)):
             levels.setdefault(lv, []).append(obj)
     if not levels:
         raise _not_found(ref, scene, f"no {ref.noun}")
     cands = levels[min(levels)]
     if ref.color is not None:
-        coloured = coloured_as(ref.color, cands, scene)
-        if not coloured and min(levels) < 3:
-            # a colour may pick a looser noun match: "the red cube" when the red one is a lego brick
-            for lv in sorted(levels):
-                coloured = coloured_as(ref.color, levels[lv], scene)
-                if coloured:
-                    break
+        # a colour chooses among the objects the noun names (its label, a synonym, a
+        # broader label: "the grey container" is the grey bowl, not the white container),
+        # then among those it names more loosely: "the red cube" when the red one is a
+        # lego brick
+        tiers: dict[int, list[SceneObject]] = {}
+        for lv in sorted(levels):
+            tiers.setdefault(_tier(lv), []).extend(levels[lv])
+        coloured: list[SceneObject] = []
+        for tier in sorted(tiers):
+            coloured = coloured_as(ref.color, tiers[tier], scene)
+            if coloured or min(levels) >= 3:
+                break
         if not coloured:
             # a shade name for the one object of the noun that is clearly that shade-ish
             coloured = coloured_as(ref.color, cands, scene, loose=True)
-        if not coloured:  # ... or of any of the noun's words, in a muted palette
-            every = [o for lv in sorted(levels) for o in levels[lv]]
-            coloured = coloured_as(ref.color, every, scene, loose=True, muted=True)
         if not coloured:
             raise _not_found(ref, scene, f"no {ref.color} {ref.noun}")
         cands = coloured
@@ -272,150 +327,110 @@ def _apply_selector(
 # ----------------------------------------------------------------------------- colour
 
 
-#: how much farther (CIEDE2000) from a colour name than from its nearest basic colour
-#: word an object's colour may be and still be called by that name.
-COLOUR_MARGIN_DE = 8.0
-#: objects this close to the best match's difference count as that colour too.
+#: an object may be called by a colour word when the chance that the word and the object
+#: share a colour family (the dot product of their family weights) is at least this
+FAMILY_MIN = 0.2
+#: a basic word names every object it names at least this share as well as the best one
+FAMILY_TIE = 0.8
+#: objects this close (CIEDE2000) to the best match's difference count as that shade too
 COLOUR_TIE_DE = 3.0
-#: a shade name ("navy", "lime", "charcoal") that no object passes the margin for still
-#: names the one object within this difference of it ...
-COLOUR_LOOSE_DE = 28.0
-#: ... when every other candidate is at least this much farther from the name.
-COLOUR_LOOSE_GAP_DE = 10.0
+#: an object's ``color`` attribute and its pixels each weigh this much in its families
+ATTRIBUTE_WEIGHT = 0.5
 
 
 def coloured_as(
-    name: str, objs: list[SceneObject], scene: Scene, loose: bool = False, muted: bool = False
+    name: str, objs: list[SceneObject], scene: Scene, loose: bool = False
 ) -> list[SceneObject]:
     """The objects of ``objs`` that a colour word names.
 
-    First the objects whose canonical colour (:func:`object_colour`: the ``color``
-    attribute, else the basic palette colour of their pixels) is the word itself.
-    Otherwise the word is grounded in pixels: each object's measured mean sRGB colour,
-    and its ``color`` attribute's named colour when it has one, is compared with the
-    word's colour (CSS4 / XKCD tables) by CIEDE2000 difference. A colour qualifies when
-    it is at most :data:`COLOUR_MARGIN_DE` farther from the word than from its nearest
-    basic colour word (a blue mug is not "purple", however close the hues; a pale pink
-    one is still "pink"); of the qualifying objects those closest to the word are kept
-    (ties within :data:`COLOUR_TIE_DE`). With ``loose`` (the resolver's last try, on the
-    noun's own objects only), when none qualifies and the word is a shade name, not a
-    basic colour word, the object it is clearly closest to is its object: at
-    most :data:`COLOUR_LOOSE_DE` from the word and every other one at least
-    :data:`COLOUR_LOOSE_GAP_DE` farther ("the navy cylinder" for the only blue one,
-    whose paint is a lighter blue; a basic word such as "red" never names a brown block).
-    With ``muted`` too (the last try, on all of the noun's objects), a word may name an
-    object of a muted palette (:func:`_muted_pick`).
+    First the objects whose ``color`` attribute is the word itself (or its basic
+    synonym). Otherwise the word is grounded in pixels through colour families
+    (:mod:`.colours`): each object's families are the vote of its pixels' colours,
+    mixed half and half with its ``color`` attribute's family when it has one; the
+    word's are its own family (a basic word, a head word) or the vote of its colour. An
+    object can be called by the word when they share a family with a chance of at least
+    :data:`FAMILY_MIN` (a blue mug is never "purple", a brown block never "red"; a
+    greyish-blue block is "blue" and "navy"). Of those, a basic word names the ones it
+    names best (its family's chance, times that chance over the object's likeliest
+    family's; all within :data:`FAMILY_TIE` of the best), a shade name the ones
+    closest to its colour by CIEDE2000 (within :data:`COLOUR_TIE_DE`: "salmon" for the
+    salmon block, not the rose one). With ``loose`` (the resolver's last try, on the
+    noun's own objects), a shade name whose head family fits none is read by the vote
+    of its own colour ("teal", a cyan, is also a green and a blue: the green cylinder
+    when no object is cyan), never a basic word.
     """
-    from c2fspace.reasoning.symbolic.colours import colour_distance, name_rgb
+    from c2fspace.reasoning.symbolic.colours import colour_distance, name_families, name_rgb
 
-    exact = [o for o in objs if object_colour(scene, o) == name]
-    if exact or not objs or name_rgb(name) is None:
+    exact = [o for o in objs if _said_colour(o) == COLOURS.get(name, name)]
+    word = name_families(name, by_colour=loose and name not in COLOURS)
+    if exact or not objs or word is None:
         return exact
-    best: dict[int, float] = {}
-    nearest: dict[int, float] = {}
+    w = np.asarray(word)
+    chance: dict[int, float] = {}
+    typical: dict[int, float] = {}
     looks_of: dict[int, np.ndarray] = {}
     for k, o in enumerate(objs):
-        said = COLOURS.get(str(o.color).lower()) if o.color else None
+        fams = object_families(scene, o)
+        if fams is None:
+            continue
+        chance[k] = float(w @ fams)
+        typical[k] = max(float(np.max(fams)), 1e-9)
         looks = []
         if o.area:
-            looks.append(scene.image[o.mask].reshape(-1, 3).mean(axis=0))
-            if name in COLOURS and said not in (None, COLOURS[name]) and said in BASIC_RGB:
-                # its attribute names another colour: the word must be one of the two
-                # basic colours nearest its pixels ("magenta" pink brick, not "red" brown block)
-                px = np.asarray(looks[:1], dtype=np.float64)
-                near2 = sorted(BASIC_RGB, key=lambda b: float(colour_distance(b, px)[0]))[:2]
-                if COLOURS[name] not in near2:
-                    continue
-        attr = o.color
-        rgb = name_rgb(" ".join(tokenize(attr))) if isinstance(attr, str) and attr else None
+            looks.append(np.median(scene.image[o.mask].reshape(-1, 3), axis=0))
+        said = o.color
+        rgb = name_rgb(" ".join(tokenize(said))) if isinstance(said, str) and said else None
         if rgb is not None:  # "crimson" finds the object whose attribute says "red"
             looks.append(rgb)
-        if not looks:
-            continue
-        arr = looks_of[k] = np.asarray(looks, dtype=np.float64)
-        d = colour_distance(name, arr)
-        basic = np.min([colour_distance(b, arr) for b in BASIC_RGB], axis=0)
-        nearest[k] = float(d.min())
-        ok = d <= basic + COLOUR_MARGIN_DE
-        if ok.any():
-            best[k] = float(d[ok].min())
-    if not best:
-        if not loose or not nearest:
-            return []
-        if name not in COLOURS:
-            pick = _clearly_closest(nearest)
-            if pick is not None:
-                return [objs[pick]]
-        if not muted:
-            return []
-        said = {k: COLOURS.get(str(o.color).lower()) for k, o in enumerate(objs) if o.color}
-        return [objs[k] for k in _muted_pick(name, looks_of, said)]
-    top = min(best.values())
-    return [objs[k] for k, dk in best.items() if dk <= top + COLOUR_TIE_DE]
-
-
-def _clearly_closest(dist: dict[int, float]) -> int | None:
-    """The key at most COLOUR_LOOSE_DE from the name with every other one at least
-    COLOUR_LOOSE_GAP_DE farther, or None."""
-    order = sorted(dist, key=dist.__getitem__)
-    first = dist[order[0]]
-    second = dist[order[1]] if len(order) > 1 else np.inf
-    if first <= COLOUR_LOOSE_DE and second - first >= COLOUR_LOOSE_GAP_DE:
-        return order[0]
-    return None
-
-
-#: a colour word still names an object painted in a muted palette (a greyish blue, a
-#: mauve "purple") when the word's basic colour is among the object's this many nearest
-#: basic colours of its kind (chromatic, or black / white / gray)
-MUTED_RANK = 3
-_ACHROMATIC = frozenset({"black", "white", "gray"})
-
-
-def _muted_pick(
-    name: str, looks_of: dict[int, np.ndarray], said: dict[int, str | None]
-) -> list[int]:
-    """Objects (keys of ``looks_of``, each its looks as sRGB (n, 3)) that a colour word
-    names in a muted palette: the word's basic colour (the word itself, or the two basic
-    words nearest a shade name such as "navy" or "lime") is among the object's
-    :data:`MUTED_RANK` nearest basic colours of its kind by CIEDE2000, and the object is
-    clearly the closest to it (:func:`_clearly_closest`) of all the noun's objects. An object whose
-    ``color`` attribute (``said``) is another basic colour is never picked (a brown jenga
-    block is not "the red block")."""
-    from c2fspace.reasoning.symbolic.colours import BASIC_RGB, colour_distance, name_rgb
-
-    if name in COLOURS:
-        families = [COLOURS[name]]
-    else:
-        rgb = name_rgb(name)
-        if rgb is None:
-            return []
-        arr = np.asarray([rgb], dtype=np.float64)
-        families = sorted(BASIC_RGB, key=lambda b: float(colour_distance(b, arr)[0]))[:2]
-    for fam in families:
-        if fam not in BASIC_RGB:
-            continue
-        dist, ranked = {}, {}
-        for k, arr in looks_of.items():
-            d = {b: float(colour_distance(b, arr).min()) for b in BASIC_RGB}
-            dist[k] = d[fam]
-            kin = [b for b in d if (b in _ACHROMATIC) == (fam in _ACHROMATIC)]
-            ranked[k] = fam in sorted(kin, key=d.__getitem__)[:MUTED_RANK]
-        pick = _clearly_closest(dist)
-        if pick is not None and ranked[pick] and said.get(pick) in (None, fam):
-            return [pick]
+        if looks:
+            looks_of[k] = np.asarray(looks, dtype=np.float64)
+    fit = [k for k, c in chance.items() if c >= FAMILY_MIN]
+    if fit and name in COLOURS:
+        # how well the word names each object: its chance of the word's family, times how
+        # near that is to its likeliest family ("brown" for the brown bowl, not the
+        # orange one whose dark rim is brown too)
+        score = {k: chance[k] * chance[k] / typical[k] for k in fit}
+        top = max(score.values())
+        return [objs[k] for k in fit if score[k] >= FAMILY_TIE * top]
+    dist = {k: float(colour_distance(name, looks_of[k]).min()) for k in looks_of}
+    shaded = [k for k in fit if k in dist]
+    if shaded:
+        top = min(dist[k] for k in shaded)
+        return [objs[k] for k in shaded if dist[k] <= top + COLOUR_TIE_DE]
     return []
 
 
-def object_colour(scene: Scene, obj: SceneObject) -> str | None:
-    """The object's canonical colour: its ``color`` attribute, else the palette colour
-    nearest the median RGB of its pixels."""
+def _said_colour(obj: SceneObject) -> str | None:
+    """The canonical colour of an object's ``color`` attribute, or None."""
     c = obj.color
-    if isinstance(c, str) and c:
-        return COLOURS.get(c.lower(), c.lower())
+    if not isinstance(c, str) or not c:
+        return None
+    return COLOURS.get(c.lower(), c.lower())
+
+
+def object_families(scene: Scene, obj: SceneObject) -> np.ndarray | None:
+    """float (len(FAMILIES),): the object's colour families, from its pixels and, half
+    and half, its ``color`` attribute's family (None when it has neither)."""
+    from c2fspace.reasoning.symbolic.colours import name_families, pixel_families
+
+    said = _said_colour(obj)
+    attr = name_families(" ".join(tokenize(said))) if said else None
+    if not obj.area:
+        return None if attr is None else np.asarray(attr)
+    pix = pixel_families(scene.image[obj.mask])
+    if attr is None:
+        return pix
+    return ATTRIBUTE_WEIGHT * np.asarray(attr) + (1.0 - ATTRIBUTE_WEIGHT) * pix
+
+
+def object_colour(scene: Scene, obj: SceneObject) -> str | None:
+    """The object's canonical colour: its ``color`` attribute, else the colour family
+    most of its pixels belong to."""
+    from c2fspace.reasoning.symbolic.colours import FAMILIES, pixel_families
+
+    said = _said_colour(obj)
+    if said is not None:
+        return said
     if not obj.area:
         return None
-    rgb = np.median(scene.image[obj.mask].reshape(-1, 3), axis=0)
-    names = list(BASIC_RGB)
-    pal = np.array([BASIC_RGB[n] for n in names], dtype=np.float64)
-    return names[int(np.argmin(np.linalg.norm(pal - rgb[None, :], axis=1)))]
+    return FAMILIES[int(np.argmax(pixel_families(scene.image[obj.mask])))]
