@@ -102,7 +102,11 @@ def program(text: str, scene_id: str) -> frozenset[str]:
             names = sorted(names)
         s = f"{rel}:{','.join(names)}"
         if c.distance is not None:
-            a, b = sorted(anchor(r) for r in c.distance.between)
+            one, two = c.distance.between
+            if one == two and len(g.of(one).objects) == 2:  # "the two bears ... each other"
+                a, b = sorted(str(o.id) for o in g.of(one).objects)
+            else:
+                a, b = sorted(anchor(r) for r in c.distance.between)
             s += f"@{c.distance.factor:g}({a},{b})"
         out.add(s)
     return frozenset(out)

@@ -18,6 +18,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     POSSESSIVE_LEADS,
     POSSESSIVE_SIDES,
     TABLE,
+    TABLE_CORNERS,
     TABLE_SIDE,
     Cursor,
 )
@@ -67,6 +68,17 @@ class ClauseParser(Cursor):
                 anchor = self.clauses[-1].anchors[0] if self.clauses else self.topic
                 assert anchor is not None
                 return Clause(str(its[0]), (anchor,), d or self.distance(), self.span(start))
+            corner = self.match(TABLE_CORNERS)
+            if corner is not None and d is None:
+                after = self.i + corner[1]
+                img = match_phrase(self.t, after, IMAGE_WORDS)
+                if img is not None or self.peek(corner[1]) not in (*POS_BLOCKERS, "of", "from"):
+                    # "in the lower left corner (of the table)": that corner of the table
+                    self.i = after + (img[1] if img is not None else 0)
+                    first, second = str(corner[0]).split("+")
+                    text = self.span(start)
+                    self.extra.append(Clause(second, (TABLE,), None, text))
+                    return Clause(first, (TABLE,), None, text)
             rel = self.match(RELATION_PHRASES)
             along = self.match(ALONG_PHRASES)
             if along is not None and (rel is None or along[1] >= rel[1]):
@@ -224,6 +236,9 @@ class ClauseParser(Cursor):
             anchor = self.clauses[-1].anchors[0]
             return Clause(relation, (anchor,), None, self.span(start))
         if relation == "between":
+            pair = self.elliptic_pair()
+            if pair is not None:  # "between the red and green blocks"
+                return Clause("between", pair, None, self.span(start))
             a = self.reference(required=False, bare_open=True)
             if a is None:
                 self.i = save
@@ -244,20 +259,17 @@ class ClauseParser(Cursor):
                 # "close to the bottom of the image": that side of the picture (the table)
                 self.i += 1 + img[1]
                 return Clause(relation, (TABLE,), None, self.span(start))
-        side = self.match(IMAGE_SIDES)
-        if relation in ("near", "inside") and side is not None:
-            j = self.i + side[1]
-            if self.t[j : j + 1] == ["of"] and self.t[j + 1 : j + 2] in (["the"], ["this"]):
-                img = match_phrase(self.t, j + 2, IMAGE_NOUNS)
-                if img is not None:
-                    # "near the bottom of the image": that side of the picture (the table)
-                    self.i = j + 2 + img[1]
-                    return Clause(str(side[0]), (TABLE,), None, self.span(start))
-        first = self.reference(required=False, bare_open=True)
+        part = self._table_part(near_only=relation not in ("near", "inside"))
+        if part is not None:
+            # "near the bottom of the image", "above the bottom edge of the table", "along
+            # the table's left edge": that part of the table
+            return Clause(part, (TABLE,), None, self.span(start))
+        pair = self.elliptic_pair()
+        first = pair[0] if pair else self.reference(required=False, bare_open=True)
         if first is None:
             self.i = save
             return None
-        anchors_list = [first]
+        anchors_list = [first] if pair is None else list(pair)
         while True:
             mark = self.i
             if self.accept("and") or self.accept("or") or self.accept(","):
@@ -278,6 +290,33 @@ class ClauseParser(Cursor):
         if d is None:
             d = self.distance()
         return Clause(relation, tuple(anchors_list), d, self.span(start))
+
+    def _table_part(self, near_only: bool) -> str | None:
+        """ "the bottom (edge) of the image / table", "the table's left edge": the side of
+        the table it names ("below", "left" ...), the position after it; None (position
+        unchanged) when the words are not that. With ``near_only`` (after a direction:
+        "above the bottom edge of the table") only an edge, side, end or border counts,
+        not a bare side ("left of the top of the table" is not read)."""
+        save = self.i
+        side = self.match(IMAGE_SIDES)
+        if side is not None:
+            j = self.i + side[1]
+            edge = any(w in ("edge", "side", "end", "border") for w in self.t[self.i : j])
+            if self.t[j : j + 1] == ["of"] and self.t[j + 1 : j + 2] in (["the"], ["this"]):
+                img = match_phrase(self.t, j + 2, IMAGE_NOUNS)
+                if img is None and self.t[j + 2 : j + 3] in (["table"], ["tabletop"]):
+                    img = (True, 1)
+                if img is not None and (edge or not near_only):
+                    self.i = j + 2 + img[1]
+                    return str(side[0])
+        if self.accept("the") and (self.accept("table") or self.accept("tabletop")):
+            if self.accept("is"):  # "the table's left edge" (tokenised "table is left edge")
+                own = self.match(POSSESSIVE_SIDES)
+                if own is not None and "+" not in str(own[0]):
+                    self.i += own[1]
+                    return str(own[0])
+        self.i = save
+        return None
 
     def along(
         self, start: int, along: tuple[object, int], target: Reference | None, d: Distance | None

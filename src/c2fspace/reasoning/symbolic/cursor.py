@@ -76,6 +76,23 @@ NOT_OBJECTS = word_set("not_objects")
 #: Words skipped between modifiers and a noun ("the only mug", "the other one").
 SKIP_MODIFIERS = word_set("skip_modifiers")
 FOLLOW_MODIFIERS = word_set("follow_modifiers")
+#: "in the lower left corner": a corner of the table (value "above+left")
+TABLE_CORNERS = phrase_table_of("table_corners")
+#: "the bowl *with* the ball *in it*", "the tray *that has* a cube": what an object holds
+CONTAINS_MARKERS = phrase_table_of("contains_markers")
+CONTAINS_TAILS = phrase_table_of("contains_tails")
+#: "as far as the two bears are *from each other*": the two objects of a plural phrase
+EACH_OTHER = phrase_table(
+    (p, True)
+    for p in (
+        "from each other",
+        "from one another",
+        "away from each other",
+        "away from one another",
+        "apart",
+        "to each other",
+    )
+)
 
 
 def _vocabulary() -> frozenset[str]:
@@ -103,6 +120,9 @@ def _vocabulary() -> frozenset[str]:
         PAST,
         PAST_FROM,
         IMAGE_WORDS,
+        TABLE_CORNERS,
+        CONTAINS_MARKERS,
+        CONTAINS_TAILS,
     ):
         for key in table:
             words.update(key)
@@ -187,6 +207,9 @@ class Cursor:
         depth: int = 0,
         bare_open: bool = False,
     ) -> Reference | None:
+        raise NotImplementedError
+
+    def elliptic_pair(self, depth: int = 0) -> tuple[Reference, Reference] | None:
         raise NotImplementedError
 
     def distance(self) -> Distance | None:

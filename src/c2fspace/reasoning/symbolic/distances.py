@@ -7,6 +7,7 @@ from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.cursor import (
     DISTANCE_LEADS,
     DISTANCE_NOUNS,
+    EACH_OTHER,
     NUMBER_WORDS,
     PAST,
     Cursor,
@@ -54,6 +55,8 @@ class DistanceParser(Cursor):
                 a = self.reference(required=False)
                 if a is not None:
                     self.accept("is") or self.accept("are")
+                    if a.plural and self.take(EACH_OTHER) is not None:
+                        return Distance(factor, (a, a), self.span(start))
                     self.accept("away")
                     if self.accept("from") or self.accept("to"):
                         b = self.reference()
@@ -102,10 +105,13 @@ class DistanceParser(Cursor):
             self.i = save
             return None
         self.accept("is") or self.accept("are")
-        self.accept("away")
         b = x
-        if self.accept("from") or self.accept("to"):
-            b = self.reference()
+        if a.plural and self.take(EACH_OTHER) is not None:
+            b = a  # "as the two bears are from each other": the plural phrase's two objects
+        else:
+            self.accept("away")
+            if self.accept("from") or self.accept("to"):
+                b = self.reference()
         d = Distance(1.0 if factor is None else factor, (a, b), self.span(save))
         return Clause(relation, (x,), d, self.span(start))
 
@@ -159,6 +165,8 @@ class DistanceParser(Cursor):
             a = self.reference(required=False)
             if a is not None:
                 self.accept("is") or self.accept("are")
+                if a.plural and self.take(EACH_OTHER) is not None:
+                    return (a, a)
                 self.accept("away")
                 if self.accept("from") or self.accept("to"):
                     b = self.reference(required=False)
@@ -169,6 +177,9 @@ class DistanceParser(Cursor):
         if not (self.accept("between") or self.accept("from") or self.accept("of")):
             self.i = save
             return None
+        pair = self.elliptic_pair()
+        if pair is not None:  # "the distance between the red and green blocks"
+            return pair
         a = self.reference(required=False)
         if a is None:
             self.i = save

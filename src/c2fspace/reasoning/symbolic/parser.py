@@ -269,6 +269,9 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             elif subject is not None and (self.take(LINKS) is not None or wants):
                 # "I want the ball between ...": the wanted object is the one to move
                 target = subject
+            elif subject is not None and self._skipped_then_clause():
+                # "the domino would look nice just above the cup": the subject moves
+                target = subject
             elif (
                 subject is not None
                 and subject.noun != "table"
@@ -299,6 +302,18 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         finally:
             self.i = save
             self.extra = []
+
+    def _skipped_then_clause(self) -> bool:
+        """Skippable words ("would look nice", "could go") and then a clause (position
+        after the skipped words), or False with the position unchanged."""
+        save, n_skipped = self.i, len(self.skipped)
+        while self.take(POLITE) is not None or self._skip():
+            pass
+        if self.i > save and self._starts_clause():
+            return True
+        self.i = save
+        del self.skipped[n_skipped:]
+        return False
 
     def _skip(self) -> bool:
         """Skip words that say nothing about the place ("would it fit", "as seen from

@@ -56,14 +56,22 @@ class Selector:
         return d
 
 
+#: qualifier relations that are no clause's: "the bowl *with the ball in it*" (the
+#: anchor is inside the object)
+QUALIFIER_ONLY = ("contains",)
+
+
 @dataclass(frozen=True)
 class Qualifier:
-    """A relative qualifier of a reference: "the mug *inside the tray*"."""
+    """A relative qualifier of a reference: "the mug *inside the tray*", "the bowl *with
+    the ball in it*" (``contains``)."""
 
     relation: str
     anchor: Reference
 
     def __post_init__(self) -> None:
+        if self.relation in QUALIFIER_ONLY:
+            return
         if self.relation not in RELATIONS or self.relation in ("between", "along"):
             raise ParseError(f"a reference cannot be qualified by {self.relation!r}")
 

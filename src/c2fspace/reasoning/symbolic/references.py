@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from c2fspace.reasoning.symbolic.colours import colour_phrases
 from c2fspace.reasoning.symbolic.cursor import (
+    CONTAINS_MARKERS,
+    CONTAINS_TAILS,
     COUNT_WORDS,
     DETERMINERS,
     EVERYTHING,
@@ -182,6 +186,7 @@ class ReferenceParser(Cursor):
         canon, n, is_plural = noun_m
         self.i += n
         plural = plural or is_plural
+        quals: list[Qualifier] = []
         # post-modifiers
         while True:
             pos = self.match(POSITION_PHRASES)
@@ -194,6 +199,9 @@ class ReferenceParser(Cursor):
             ):
                 # (nor "... of the brick from the left block": "from" starts another object)
                 # (not "the ball at the bottom right of the box": that is a relation)
+                words = self.t[self.i : self.i + pos[1]]
+                if rank is not None and rank < 0 and not {"from", "counting"} & set(words):
+                    rank = 1  # "the last block on the right": the one at the right end
                 self.i += pos[1]
                 selectors.append(Selector(str(pos[0]), rank or 1))
                 rank = None
@@ -243,6 +251,10 @@ class ReferenceParser(Cursor):
                     continue
                 self.i = save
             if allow_qualifier and depth < 3 and canon != "table":
+                held = self._contents(depth)
+                if held:
+                    quals.extend(Qualifier("contains", r) for r in held)
+                    continue
                 save = self.i
                 marked = self.take(QUAL_MARKERS) is not None
                 rel = self.match(RELATION_PHRASES)
@@ -255,24 +267,16 @@ class ReferenceParser(Cursor):
                     self.i += rel[1]
                     anchor = self.reference(allow_qualifier=True, required=False, depth=depth + 1)
                     if anchor is not None and not self._starts_distance():
-                        selectors_q = Qualifier(str(rel[0]), anchor)
+                        quals.append(Qualifier(str(rel[0]), anchor))
                         return self._finish(
-                            start,
-                            canon,
-                            color,
-                            attributes,
-                            selectors,
-                            size,
-                            rank,
-                            plural,
-                            selectors_q,
+                            start, canon, color, attributes, selectors, size, rank, plural, quals
                         )
                 self.i = save
             break
         if proximity is not None:
             self.i = start
             return None
-        return self._finish(start, canon, color, attributes, selectors, size, rank, plural, None)
+        return self._finish(start, canon, color, attributes, selectors, size, rank, plural, quals)
 
     def _finish(
         self,
@@ -284,7 +288,7 @@ class ReferenceParser(Cursor):
         size: str | None,
         rank: int | None,
         plural: bool,
-        qualifier: Qualifier | None,
+        qualifiers: list[Qualifier],
     ) -> Reference:
         sels = list(selectors)
         if rank is not None:
@@ -296,10 +300,75 @@ class ReferenceParser(Cursor):
             color=color,
             attributes=tuple(attributes),
             selectors=tuple(sels),
-            qualifiers=(qualifier,) if qualifier else (),
+            qualifiers=tuple(qualifiers),
             plural=plural,
             text=self.span(start),
         )
+
+    def _contents(self, depth: int) -> list[Reference] | None:
+        """ "with the ball in it", "that has a cube on it", "containing the blue and green
+        cylinders": the objects a container holds (position unchanged when none)."""
+        save = self.i
+        if self.take(CONTAINS_MARKERS) is None or self._starts_distance():
+            self.i = save
+            return None
+        pair = self.elliptic_pair(depth + 1)
+        held = list(pair) if pair else []
+        if not held:
+            one = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+            while one is not None:
+                held.append(one)
+                mark = self.i
+                if not (self.accept("and") or self.accept(",")):
+                    break
+                one = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+                if one is None:
+                    self.i = mark
+        if not held:
+            self.i = save
+            return None
+        self.take(CONTAINS_TAILS)
+        return held
+
+    def elliptic_pair(self, depth: int = 0) -> tuple[Reference, Reference] | None:
+        """ "the red and green blocks", "the first and the last block": two objects that
+        share the noun written once, after the second (position unchanged when not)."""
+        start = self.i
+        j = start
+        det = match_phrase(self.t, j, DETERMINERS)
+        if det is not None:
+            j += det[1]
+        k = j
+        while k < len(self.t):
+            m = match_phrase(self.t, k, ORDINALS) or match_phrase(self.t, k, SUPERLATIVES)
+            n = self._modifier_len(k) or (m[1] if m else 0)
+            if not n or self._noun_at(k) is not None:
+                break
+            k += n
+        if k == j or k >= len(self.t) or self.t[k] not in ("and", "or"):
+            return None
+        self.i = k + 1
+        second = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+        if second is None or self.t[k + 1 : self.i] == []:
+            self.i = start
+            return None
+        end = self.i
+        noun = second.noun.split()
+        tokens = self.t
+        self.t = [*tokens[:k], *noun, *tokens[k:]]
+        self.i = start
+        try:
+            first = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+            whole = self.i == k + len(noun)
+        finally:
+            self.t = tokens
+        if first is None or not whole:
+            self.i = start
+            return None
+        self.i = end
+        if second.plural and not first.plural:  # "the red and green blocks": one of each
+            second = replace(second, plural=False)
+        return first, second
 
     def _noun_at(self, i: int) -> tuple[str, int, bool] | None:
         m = match_phrase(self.t, i, self.nouns)

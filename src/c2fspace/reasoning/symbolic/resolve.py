@@ -253,6 +253,9 @@ def _relation_score(relation: str, obj: SceneObject, anchor: SceneObject, scene:
     if relation == "outside":
         hull = container_interior(anchor)
         return 1.0 - float(hull[obj.mask].mean()) if obj.area else 0.0
+    if relation == "contains":  # "the bowl with the ball in it": the anchor is inside obj
+        hull = container_interior(obj)
+        return float(hull[anchor.mask].mean()) if anchor.area else 0.0
     if relation in ("near", "far"):
         diag = float(np.hypot(*scene.shape))
         s = 1.0 - min(dist / diag, 1.0)
