@@ -69,6 +69,8 @@ FAR_ALONE = phrase_table_of("far_alone")
 #: "a little lower" after a clause: a direction from that clause's object
 BARE_DIRECTIONS = phrase_table_of("bare_directions")
 LENGTH_UNITS = word_set("length_units")
+#: "a few", "a couple of", "two" before a length unit: an amount, skipped with the unit
+AMOUNTS = phrase_table_of("amounts")
 #: "to the opposite end of the table" (without "from X"): far from where the object is.
 OPPOSITE_END = phrase_table_of("opposite_end")
 #: Words that are never read as an unknown object noun ("the edge", "the rest").
@@ -123,6 +125,7 @@ def _vocabulary() -> frozenset[str]:
         TABLE_CORNERS,
         CONTAINS_MARKERS,
         CONTAINS_TAILS,
+        AMOUNTS,
     ):
         for key in table:
             words.update(key)

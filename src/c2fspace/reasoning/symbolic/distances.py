@@ -61,6 +61,10 @@ class DistanceParser(Cursor):
                     if self.accept("from") or self.accept("to"):
                         b = self.reference()
                         return Distance(factor, (a, b), self.span(start))
+                    if self.clauses and self.clauses[-1].relation not in ("between", "along"):
+                        # "left of the bowl, as far from it as the domino is": from the bowl
+                        b = self.clauses[-1].anchors[0]
+                        return Distance(factor, (a, b), self.span(start))
             self.i = mark
         gap_nouns = DISTANCE_NOUNS - {"space"}  # "the space between": a place
         plain = (
@@ -83,8 +87,20 @@ class DistanceParser(Cursor):
         X when not named), a ring around X; "as far below X as A is from B": the spot
         that far below X. ``None`` (position unchanged) when the words are not that."""
         save = self.i
+        led = self.accept("at") or self.accept("by")
         factor = self._factor()
-        if not self.accept("as", "far"):
+        if led or factor is not None:
+            # "at double the distance from X as A is (from B)": the ring around X
+            mark = self.i
+            self.accept("the") or self.accept("a")
+            self.accept("same")
+            if self.peek() in DISTANCE_NOUNS and (
+                self.accept(self.peek(), "from") or self.accept(self.peek(), "away", "from")
+            ):
+                self.i -= 1
+                return self._ring_from(start, save, 1.0 if factor is None else factor, "near")
+            self.i = mark
+        if led or not self.accept("as", "far"):
             self.i = save
             return None
         self.accept("away")
@@ -94,6 +110,15 @@ class DistanceParser(Cursor):
             self.i += rel[1]
             relation = str(rel[0])
         elif not self.accept("from"):
+            self.i = save
+            return None
+        return self._ring_from(start, save, factor, relation, skip_from=True)
+
+    def _ring_from(
+        self, start: int, save: int, factor: float | None, relation: str, skip_from: bool = False
+    ) -> Clause | None:
+        """``from X as A is (from B)`` after "as far" (``skip_from``: "from" already read)."""
+        if not skip_from and not self.accept("from"):
             self.i = save
             return None
         x = self.reference(required=False)

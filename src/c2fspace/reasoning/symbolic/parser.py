@@ -34,6 +34,7 @@ from collections.abc import Iterable
 from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.clauses import ClauseParser
 from c2fspace.reasoning.symbolic.cursor import (
+    AMOUNTS,
     CONJ,
     FILLERS,
     ITS,
@@ -129,6 +130,8 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         while not self.end():
             if self.take(CONJ):
                 saw_conj = True
+                continue
+            if self._length():
                 continue
             d = self.distance()
             if d is not None:
@@ -317,20 +320,29 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
 
     def _skip(self) -> bool:
         """Skip words that say nothing about the place ("would it fit", "as seen from
-        above", "if there is room"): the skippable phrases of words.json."""
+        above", "if there is room", a length): the skippable phrases of words.json."""
         m = self.match(SKIPPABLE)
-        tok = self.peek()
-        if m is None and tok is not None and tok.replace(".", "", 1).isdigit():
-            # "10 cm left of", "2 ball widths right of": no calibration, read the relation
-            for n in (1, 2):
-                if self.peek(n) in LENGTH_UNITS:
-                    m = (True, n + 1)
-                    break
         if m is None:
-            return False
+            return self._length()
         self.skipped.append(" ".join(self.t[self.i : self.i + m[1]]))
         self.i += m[1]
         return True
+
+    def _length(self) -> bool:
+        """ "10 cm", "2 ball widths", "a few centimetres": a length the scene has no
+        calibration for, skipped (the relation after it is read)."""
+        tok = self.peek()
+        amount = self.match(AMOUNTS)
+        if tok is not None and tok.replace(".", "", 1).isdigit():
+            amount = (True, 1)
+        if amount is None:
+            return False
+        for n in (amount[1], amount[1] + 1):
+            if self.peek(n) in LENGTH_UNITS:
+                self.skipped.append(" ".join(self.t[self.i : self.i + n + 1]))
+                self.i += n + 1
+                return True
+        return False
 
     def _starts_clause(self) -> bool:
         return (
