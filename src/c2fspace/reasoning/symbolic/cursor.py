@@ -83,6 +83,12 @@ TABLE_CORNERS = phrase_table_of("table_corners")
 #: "the bowl *with* the ball *in it*", "the tray *that has* a cube": what an object holds
 CONTAINS_MARKERS = phrase_table_of("contains_markers")
 CONTAINS_TAILS = phrase_table_of("contains_tails")
+#: "the bear closest to *the camera*": the viewer, at the bottom edge of the picture
+CAMERA = phrase_table_of("camera_words")
+#: "do not put it near the bowl": a negated relation ("near" → "far")
+NEGATIONS = phrase_table_of("negations")
+#: "by about the width of the domino": a length in object sizes, not measured
+SIZE_NOUNS = word_set("size_nouns")
 #: "as far as the two bears are *from each other*": the two objects of a plural phrase
 EACH_OTHER = phrase_table(
     (p, True)
@@ -126,6 +132,8 @@ def _vocabulary() -> frozenset[str]:
         CONTAINS_MARKERS,
         CONTAINS_TAILS,
         AMOUNTS,
+        CAMERA,
+        NEGATIONS,
     ):
         for key in table:
             words.update(key)
@@ -162,6 +170,8 @@ class Cursor:
         self.skipped: list[str] = []
         #: "the third object from the right, to its left": the object "its" refers to
         self.topic: Reference | None = None
+        #: "the distance between A and B from C": C, of the last distance read
+        self.measured_from: Reference | None = None
 
     def end(self) -> bool:
         return self.i >= len(self.t)

@@ -100,6 +100,10 @@ class DistanceParser(Cursor):
                 self.i -= 1
                 return self._ring_from(start, save, 1.0 if factor is None else factor, "near")
             self.i = mark
+        if not led and factor is not None and (self.accept("further") or self.accept("farther")):
+            # "two times further from the bowl than the domino is": the ring around it
+            self.accept("away")
+            return self._ring_from(start, save, factor, "near")
         if led or not self.accept("as", "far"):
             self.i = save
             return None
@@ -122,7 +126,7 @@ class DistanceParser(Cursor):
             self.i = save
             return None
         x = self.reference(required=False)
-        if x is None or not self.accept("as"):
+        if x is None or not (self.accept("as") or self.accept("than")):
             self.i = save
             return None
         a = self.reference(required=False)
@@ -142,10 +146,14 @@ class DistanceParser(Cursor):
 
     def _restated_reference(self) -> None:
         """ "... the distance between A and B past / beyond / from C": C is the object the
-        clause already measures from; skip it."""
+        clause measures from (:attr:`measured_from`; without a clause, the ring's
+        centre)."""
         save = self.i
+        self.measured_from = None
         if self.take(PAST) is not None or self.accept("from"):
-            if self.reference(allow_qualifier=False, required=False) is not None:
+            ref = self.reference(allow_qualifier=False, required=False)
+            if ref is not None:
+                self.measured_from = ref
                 return
         self.i = save
 

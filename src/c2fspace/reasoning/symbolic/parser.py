@@ -40,8 +40,10 @@ from c2fspace.reasoning.symbolic.cursor import (
     ITS,
     LENGTH_UNITS,
     LINKS,
+    NEGATIONS,
     POLITE,
     PRONOUNS,
+    SIZE_NOUNS,
     SKIPPABLE,
     TABLE,
     TABLE_SIDE,
@@ -68,6 +70,9 @@ from c2fspace.reasoning.symbolic.query import (
 from c2fspace.reasoning.symbolic.references import ReferenceParser
 
 __all__ = ["parse_instruction", "noun_table"]
+
+#: a negated relation's meaning ("not near X": far from X); a negated direction is no place
+NEGATED = {"near": "far", "far": "near", "inside": "outside", "outside": "inside"}
 
 
 def _on_table(c: Clause) -> bool:
@@ -117,8 +122,12 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
 
     def parse(self) -> Query:
         wants = False
+        negated = False
         while True:
             mark = self.i
+            if self.take(NEGATIONS) is not None:
+                negated = True  # "don't put it near the bowl"
+                continue
             if not self.take(POLITE):
                 break
             wants |= " ".join(self.t[mark : self.i]) in WANTS
@@ -126,6 +135,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         clauses: list[Clause] = []
         conj_before: list[bool] = []
         pending: Distance | None = None
+        pending_from: Reference | None = None
         saw_conj = False
         while not self.end():
             if self.take(CONJ):
@@ -148,6 +158,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     clauses[-1] = Clause(last.relation, last.anchors, d, f"{last.text}, {d.text}")
                 else:
                     pending = d
+                    pending_from = self.measured_from
                 continue
             self.clauses = clauses
             clause = self.clause(target)
@@ -176,6 +187,10 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 conj_before.append(True)
             self.extra = []
             saw_conj = False
+        if pending is not None and not clauses and pending_from is not None:
+            # "at half the distance between A and B from the domino": the ring around it
+            clauses.append(Clause("near", (pending_from,), pending, pending.text))
+            pending = None
         if pending is not None:
             if not clauses:
                 raise self.fail(clauses, target, "a distance without a relation it measures")
@@ -241,9 +256,21 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             )
             clauses = clauses[1:]
             notes.append("read the first relation as a qualifier of the object to move")
+        if negated:
+            clauses = [self._negated(c, target) for c in clauses]
+            notes.append("read 'not " + "/".join(NEGATED) + "' as the opposite")
         if self.skipped:
             notes.append("ignored: " + "; ".join(self.skipped))
         return Query(tuple(clauses), target, self.text, tuple(notes))
+
+    def _negated(self, c: Clause, target: Reference | None) -> Clause:
+        """The clause a negated one means ("don't put it near the bowl": far from it)."""
+        opposite = NEGATED.get(c.relation)
+        if opposite is None:
+            raise self.fail(
+                [c], target, f"'not {c.relation}' does not say where; say where it should go"
+            )
+        return Clause(opposite, c.anchors, None, f"not {c.text}")
 
     def _command(self, wants: bool) -> Reference | None:
         """ "put the red mug ..." / "the cup goes ...": the object to move, if named."""
@@ -335,13 +362,25 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         amount = self.match(AMOUNTS)
         if tok is not None and tok.replace(".", "", 1).isdigit():
             amount = (True, 1)
-        if amount is None:
-            return False
-        for n in (amount[1], amount[1] + 1):
-            if self.peek(n) in LENGTH_UNITS:
-                self.skipped.append(" ".join(self.t[self.i : self.i + n + 1]))
-                self.i += n + 1
+        if amount is not None:
+            for n in (amount[1], amount[1] + 1):
+                if self.peek(n) in LENGTH_UNITS:
+                    self.skipped.append(" ".join(self.t[self.i : self.i + n + 1]))
+                    self.i += n + 1
+                    return True
+        # "by about the width of the domino": a length in object sizes
+        save = self.i
+        while self.peek() in ("by", "about", "roughly", "approximately", "around", "nearly"):
+            self.i += 1
+        if self._factor() is None:
+            self.take(AMOUNTS)
+        self.accept("the")
+        if self.peek() in SIZE_NOUNS and self.peek(1) == "of":
+            self.i += 2
+            if self.reference(allow_qualifier=False, required=False) is not None:
+                self.skipped.append(" ".join(self.t[save : self.i]))
                 return True
+        self.i = save
         return False
 
     def _starts_clause(self) -> bool:

@@ -6,6 +6,8 @@ from dataclasses import replace
 
 from c2fspace.reasoning.symbolic.colours import colour_phrases
 from c2fspace.reasoning.symbolic.cursor import (
+    BARE_DIRECTIONS,
+    CAMERA,
     CONTAINS_MARKERS,
     CONTAINS_TAILS,
     COUNT_WORDS,
@@ -228,9 +230,26 @@ class ReferenceParser(Cursor):
                 self.i += c[1]
                 continue
             self.i = save
+            if self.take(QUAL_MARKERS) is not None:
+                bare = self.match(BARE_DIRECTIONS)
+                if bare is not None and self.peek(bare[1]) not in ("of", "than", "from"):
+                    # "the bear that is further down": the lowest of them
+                    self.i += bare[1]
+                    selectors.append(Selector(SIDE_KEY[str(bare[0])], rank or 1))
+                    rank = None
+                    continue
+            self.i = save
             prox = self.match(PROXIMITY_PHRASES)
             if prox is not None:
                 side = match_phrase(self.t, self.i + prox[1], IMAGE_SIDES)
+                cam = match_phrase(self.t, self.i + prox[1], CAMERA)
+                if cam is not None and side is None:
+                    # "the bear closest to the camera": the lowest in the picture
+                    self.i += prox[1] + cam[1]
+                    key = "bottom" if prox[0] == "closest" else "top"
+                    selectors.append(Selector(key, rank or 1))
+                    rank = None
+                    continue
                 if side is not None:
                     # "the duck nearest the bottom of the image": an extreme, not a distance
                     self.i += prox[1] + side[1]
