@@ -83,6 +83,8 @@ TABLE_CORNERS = phrase_table_of("table_corners")
 #: "the bowl *with* the ball *in it*", "the tray *that has* a cube": what an object holds
 CONTAINS_MARKERS = phrase_table_of("contains_markers")
 CONTAINS_TAILS = phrase_table_of("contains_tails")
+#: "the domino *nearer* the duck": after an anchor's noun, the one closest to (farthest from)
+COMPARATIVES = phrase_table_of("comparatives")
 #: "the bear closest to *the camera*": the viewer, at the bottom edge of the picture
 CAMERA = phrase_table_of("camera_words")
 #: "do not put it near the bowl": a negated relation ("near" → "far")
@@ -134,6 +136,7 @@ def _vocabulary() -> frozenset[str]:
         AMOUNTS,
         CAMERA,
         NEGATIONS,
+        COMPARATIVES,
     ):
         for key in table:
             words.update(key)

@@ -92,6 +92,8 @@ class Reference:
         qualifiers: relative qualifiers, applied as filters.
         plural: the phrase named several ("the two mugs", "the blocks").
         text: the words as written (normalised tokens joined by spaces).
+        count: how many it named, when it said ("the two balls on the left": the two
+            leftmost); a hint to the resolver, not part of the program (:meth:`to_dict`).
     """
 
     noun: str
@@ -101,6 +103,7 @@ class Reference:
     qualifiers: tuple[Qualifier, ...] = ()
     plural: bool = False
     text: str = ""
+    count: int | None = None
 
     def __post_init__(self) -> None:
         if not self.noun:

@@ -8,6 +8,7 @@ from c2fspace.reasoning.symbolic.colours import colour_phrases
 from c2fspace.reasoning.symbolic.cursor import (
     BARE_DIRECTIONS,
     CAMERA,
+    COMPARATIVES,
     CONTAINS_MARKERS,
     CONTAINS_TAILS,
     COUNT_WORDS,
@@ -79,7 +80,9 @@ class ReferenceParser(Cursor):
             return Reference("object", plural=True, text=self.span(start))
         self.take(DETERMINERS)
         plural = False
+        count: int | None = None
         if self.peek() in COUNT_WORDS and self.peek(1) != "times":
+            count = int(COUNT_WORDS[str(self.peek())])
             self.i += 1
             plural = True
         color: str | None = None
@@ -269,6 +272,17 @@ class ReferenceParser(Cursor):
                     rank = None
                     continue
                 self.i = save
+            comp = self.match(COMPARATIVES) if allow_qualifier and depth < 3 else None
+            if comp is not None:
+                save = self.i
+                self.i += comp[1]
+                anchor = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+                if anchor is not None and self.peek() != "than" and not self._starts_distance():
+                    # "the domino nearer the duck": the one closest to it
+                    selectors.append(Selector(str(comp[0]), rank or 1, anchor))
+                    rank = None
+                    continue
+                self.i = save
             if allow_qualifier and depth < 3 and canon != "table":
                 held = self._contents(depth)
                 if held:
@@ -287,15 +301,17 @@ class ReferenceParser(Cursor):
                     anchor = self.reference(allow_qualifier=True, required=False, depth=depth + 1)
                     if anchor is not None and not self._starts_distance():
                         quals.append(Qualifier(str(rel[0]), anchor))
-                        return self._finish(
+                        ref = self._finish(
                             start, canon, color, attributes, selectors, size, rank, plural, quals
                         )
+                        return replace(ref, count=count)
                 self.i = save
             break
         if proximity is not None:
             self.i = start
             return None
-        return self._finish(start, canon, color, attributes, selectors, size, rank, plural, quals)
+        ref = self._finish(start, canon, color, attributes, selectors, size, rank, plural, quals)
+        return replace(ref, count=count)
 
     def _finish(
         self,
@@ -465,7 +481,7 @@ class ReferenceParser(Cursor):
         m = match_phrase(self.t, self.i, self.nouns)
         if not is_mod or m is None or m[1] > 1:
             return False
-        return self._noun_at(self.i + 1) is not None
+        return self._noun_follows(1)  # "the square red object": a noun after more modifiers
 
     def _colour_at(self, j: int) -> tuple[str, int] | None:
         """A colour name at ``j`` (longest CSS4 / XKCD / basic name): ``(colour, length)``.

@@ -198,7 +198,7 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
         if not chosen:
             raise _not_found(ref, scene, f"no {ref.noun} {q.relation} {q.anchor.text}")
     for s in ref.selectors:
-        chosen = _apply_selector(s, chosen, scene, depth)
+        chosen = _apply_selector(s, chosen, scene, depth, ref if ref.plural else None)
         if not chosen:
             raise _not_found(
                 ref, scene, f"only {len(candidates)} {ref.noun}(s), cannot pick that one"
@@ -286,11 +286,30 @@ def container_interior(obj: SceneObject) -> np.ndarray:
 # ----------------------------------------------------------------------------- selectors
 
 
+#: sides a plural phrase's position keeps ("the dominoes on the left"): key → (axis, sign)
+_SIDES = {"left": (0, -1.0), "right": (0, 1.0), "top": (1, -1.0), "bottom": (1, 1.0)}
+
+
 def _apply_selector(
-    s: Selector, objs: list[SceneObject], scene: Scene, depth: int
+    s: Selector,
+    objs: list[SceneObject],
+    scene: Scene,
+    depth: int,
+    plural: Reference | None = None,
 ) -> list[SceneObject]:
+    """The objects a selector keeps: one by rank; for a plural phrase (``plural``) and a
+    side ("the two balls on the left", "the dominoes on the left"), its ``count`` first
+    from that side, or (no count) those in the group's half on that side."""
     if not objs:
         return objs
+    if plural is not None and s.key in _SIDES and s.rank == 1 and len(objs) > 1:
+        axis, sign = _SIDES[s.key]
+        pos = np.array([o.centroid[axis] for o in objs], dtype=np.float64) * sign
+        order = np.argsort(-pos, kind="stable")
+        if plural.count is not None:
+            return [objs[int(k)] for k in order[: plural.count]]
+        mid = (pos.max() + pos.min()) / 2.0
+        return [objs[int(k)] for k in order if pos[int(k)] > mid]
     cents = np.array([o.centroid for o in objs], dtype=np.float64)
     if s.key in ("closest", "farthest"):
         if s.anchor is None:  # Selector guarantees an anchor for these keys

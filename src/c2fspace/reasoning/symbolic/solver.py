@@ -304,7 +304,7 @@ def clause_field(g: Grounding, clause: Clause) -> np.ndarray:
     for ref in clause.anchors:
         r = g.of(ref)
         if r.table:
-            out *= _table_field(rel, (h, w))
+            out *= _table_field(rel, (h, w), g.scene.workspace)
             continue
         per_obj = [_relation_field(rel, o, g, clause) for o in r.objects]
         if ref.plural:  # "left of the blocks": of all of them
@@ -489,10 +489,19 @@ def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
     return _region((r - 1.0) * half_w, -np.inf, 0.0, g)
 
 
-def _table_field(rel: str, shape: tuple[int, int]) -> np.ndarray:
-    """A part of the table: its left / right / top / bottom third, or its middle."""
-    h, w = shape
+def _table_field(
+    rel: str, shape: tuple[int, int], workspace: np.ndarray | None = None
+) -> np.ndarray:
+    """A part of the table: its left / right / top / bottom third, or its middle; of
+    the workspace's bounding box when the scene has one (the table inside a floor
+    border), else of the image."""
     xs, ys = pixel_grid(shape)
+    x0, y0, w, h = 0.0, 0.0, float(shape[1]), float(shape[0])
+    if workspace is not None and workspace.any():
+        rows, cols = np.nonzero(workspace.any(axis=1))[0], np.nonzero(workspace.any(axis=0))[0]
+        x0, y0 = float(cols[0]), float(rows[0])
+        w, h = float(cols[-1] - cols[0] + 1), float(rows[-1] - rows[0] + 1)
+    xs, ys = xs - x0, ys - y0
     if rel == "left":
         return np.exp(-0.5 * ((xs - w / 6) / (w / 8)) ** 2 - 0.5 * ((ys - h / 2) / (h / 3)) ** 2)
     if rel == "right":
