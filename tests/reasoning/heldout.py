@@ -8,6 +8,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py [--show]   # pass rate on the odd and even lines
     python tests/reasoning/heldout.py --fresh [--show]   # the same for fresh_sentences.txt
     python tests/reasoning/heldout.py --fresh-b [--show]  # ... and fresh_sentences_b.txt
+    python tests/reasoning/heldout.py --fresh-c [--show]  # ... and fresh_sentences_c.txt
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from c2fspace.reasoning.symbolic.solver import ground_query
 DATA = Path(__file__).parent / "data" / "heldout_sentences.txt"
 FRESH = Path(__file__).parent / "data" / "fresh_sentences.txt"
 FRESH_B = Path(__file__).parent / "data" / "fresh_sentences_b.txt"
+FRESH_C = Path(__file__).parent / "data" / "fresh_sentences_c.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -123,7 +125,8 @@ def check(item: Item) -> tuple[bool, str]:
 
 
 def main(argv: list[str]) -> int:
-    path = FRESH_B if "--fresh-b" in argv else FRESH if "--fresh" in argv else DATA
+    named = {"--fresh": FRESH, "--fresh-b": FRESH_B, "--fresh-c": FRESH_C}
+    path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
     res = {"odd": [0, 0], "even": [0, 0]}
     for it in items:
