@@ -69,6 +69,8 @@ FAR_ALONE = phrase_table_of("far_alone")
 #: "a little lower" after a clause: a direction from that clause's object
 BARE_DIRECTIONS = phrase_table_of("bare_directions")
 LENGTH_UNITS = word_set("length_units")
+#: "a few", "a couple of", "two" before a length unit: an amount, skipped with the unit
+AMOUNTS = phrase_table_of("amounts")
 #: "to the opposite end of the table" (without "from X"): far from where the object is.
 OPPOSITE_END = phrase_table_of("opposite_end")
 #: Words that are never read as an unknown object noun ("the edge", "the rest").
@@ -76,6 +78,31 @@ NOT_OBJECTS = word_set("not_objects")
 #: Words skipped between modifiers and a noun ("the only mug", "the other one").
 SKIP_MODIFIERS = word_set("skip_modifiers")
 FOLLOW_MODIFIERS = word_set("follow_modifiers")
+#: "in the lower left corner": a corner of the table (value "above+left")
+TABLE_CORNERS = phrase_table_of("table_corners")
+#: "the bowl *with* the ball *in it*", "the tray *that has* a cube": what an object holds
+CONTAINS_MARKERS = phrase_table_of("contains_markers")
+CONTAINS_TAILS = phrase_table_of("contains_tails")
+#: "the domino *nearer* the duck": after an anchor's noun, the one closest to (farthest from)
+COMPARATIVES = phrase_table_of("comparatives")
+#: "the bear closest to *the camera*": the viewer, at the bottom edge of the picture
+CAMERA = phrase_table_of("camera_words")
+#: "do not put it near the bowl": a negated relation ("near" → "far")
+NEGATIONS = phrase_table_of("negations")
+#: "by about the width of the domino": a length in object sizes, not measured
+SIZE_NOUNS = word_set("size_nouns")
+#: "as far as the two bears are *from each other*": the two objects of a plural phrase
+EACH_OTHER = phrase_table(
+    (p, True)
+    for p in (
+        "from each other",
+        "from one another",
+        "away from each other",
+        "away from one another",
+        "apart",
+        "to each other",
+    )
+)
 
 
 def _vocabulary() -> frozenset[str]:
@@ -103,6 +130,13 @@ def _vocabulary() -> frozenset[str]:
         PAST,
         PAST_FROM,
         IMAGE_WORDS,
+        TABLE_CORNERS,
+        CONTAINS_MARKERS,
+        CONTAINS_TAILS,
+        AMOUNTS,
+        CAMERA,
+        NEGATIONS,
+        COMPARATIVES,
     ):
         for key in table:
             words.update(key)
@@ -139,6 +173,8 @@ class Cursor:
         self.skipped: list[str] = []
         #: "the third object from the right, to its left": the object "its" refers to
         self.topic: Reference | None = None
+        #: "the distance between A and B from C": C, of the last distance read
+        self.measured_from: Reference | None = None
 
     def end(self) -> bool:
         return self.i >= len(self.t)
@@ -187,6 +223,9 @@ class Cursor:
         depth: int = 0,
         bare_open: bool = False,
     ) -> Reference | None:
+        raise NotImplementedError
+
+    def elliptic_pair(self, depth: int = 0) -> tuple[Reference, Reference] | None:
         raise NotImplementedError
 
     def distance(self) -> Distance | None:

@@ -7,6 +7,7 @@ from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.cursor import (
     DISTANCE_LEADS,
     DISTANCE_NOUNS,
+    EACH_OTHER,
     NUMBER_WORDS,
     PAST,
     Cursor,
@@ -54,9 +55,15 @@ class DistanceParser(Cursor):
                 a = self.reference(required=False)
                 if a is not None:
                     self.accept("is") or self.accept("are")
+                    if a.plural and self.take(EACH_OTHER) is not None:
+                        return Distance(factor, (a, a), self.span(start))
                     self.accept("away")
                     if self.accept("from") or self.accept("to"):
                         b = self.reference()
+                        return Distance(factor, (a, b), self.span(start))
+                    if self.clauses and self.clauses[-1].relation not in ("between", "along"):
+                        # "left of the bowl, as far from it as the domino is": from the bowl
+                        b = self.clauses[-1].anchors[0]
                         return Distance(factor, (a, b), self.span(start))
             self.i = mark
         gap_nouns = DISTANCE_NOUNS - {"space"}  # "the space between": a place
@@ -80,8 +87,24 @@ class DistanceParser(Cursor):
         X when not named), a ring around X; "as far below X as A is from B": the spot
         that far below X. ``None`` (position unchanged) when the words are not that."""
         save = self.i
+        led = self.accept("at") or self.accept("by")
         factor = self._factor()
-        if not self.accept("as", "far"):
+        if led or factor is not None:
+            # "at double the distance from X as A is (from B)": the ring around X
+            mark = self.i
+            self.accept("the") or self.accept("a")
+            self.accept("same")
+            if self.peek() in DISTANCE_NOUNS and (
+                self.accept(self.peek(), "from") or self.accept(self.peek(), "away", "from")
+            ):
+                self.i -= 1
+                return self._ring_from(start, save, 1.0 if factor is None else factor, "near")
+            self.i = mark
+        if not led and factor is not None and (self.accept("further") or self.accept("farther")):
+            # "two times further from the bowl than the domino is": the ring around it
+            self.accept("away")
+            return self._ring_from(start, save, factor, "near")
+        if led or not self.accept("as", "far"):
             self.i = save
             return None
         self.accept("away")
@@ -93,8 +116,17 @@ class DistanceParser(Cursor):
         elif not self.accept("from"):
             self.i = save
             return None
+        return self._ring_from(start, save, factor, relation, skip_from=True)
+
+    def _ring_from(
+        self, start: int, save: int, factor: float | None, relation: str, skip_from: bool = False
+    ) -> Clause | None:
+        """``from X as A is (from B)`` after "as far" (``skip_from``: "from" already read)."""
+        if not skip_from and not self.accept("from"):
+            self.i = save
+            return None
         x = self.reference(required=False)
-        if x is None or not self.accept("as"):
+        if x is None or not (self.accept("as") or self.accept("than")):
             self.i = save
             return None
         a = self.reference(required=False)
@@ -102,19 +134,26 @@ class DistanceParser(Cursor):
             self.i = save
             return None
         self.accept("is") or self.accept("are")
-        self.accept("away")
         b = x
-        if self.accept("from") or self.accept("to"):
-            b = self.reference()
+        if a.plural and self.take(EACH_OTHER) is not None:
+            b = a  # "as the two bears are from each other": the plural phrase's two objects
+        else:
+            self.accept("away")
+            if self.accept("from") or self.accept("to"):
+                b = self.reference()
         d = Distance(1.0 if factor is None else factor, (a, b), self.span(save))
         return Clause(relation, (x,), d, self.span(start))
 
     def _restated_reference(self) -> None:
         """ "... the distance between A and B past / beyond / from C": C is the object the
-        clause already measures from; skip it."""
+        clause measures from (:attr:`measured_from`; without a clause, the ring's
+        centre)."""
         save = self.i
+        self.measured_from = None
         if self.take(PAST) is not None or self.accept("from"):
-            if self.reference(allow_qualifier=False, required=False) is not None:
+            ref = self.reference(allow_qualifier=False, required=False)
+            if ref is not None:
+                self.measured_from = ref
                 return
         self.i = save
 
@@ -159,6 +198,8 @@ class DistanceParser(Cursor):
             a = self.reference(required=False)
             if a is not None:
                 self.accept("is") or self.accept("are")
+                if a.plural and self.take(EACH_OTHER) is not None:
+                    return (a, a)
                 self.accept("away")
                 if self.accept("from") or self.accept("to"):
                     b = self.reference(required=False)
@@ -169,6 +210,9 @@ class DistanceParser(Cursor):
         if not (self.accept("between") or self.accept("from") or self.accept("of")):
             self.i = save
             return None
+        pair = self.elliptic_pair()
+        if pair is not None:  # "the distance between the red and green blocks"
+            return pair
         a = self.reference(required=False)
         if a is None:
             self.i = save

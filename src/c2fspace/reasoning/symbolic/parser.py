@@ -34,13 +34,16 @@ from collections.abc import Iterable
 from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.clauses import ClauseParser
 from c2fspace.reasoning.symbolic.cursor import (
+    AMOUNTS,
     CONJ,
     FILLERS,
     ITS,
     LENGTH_UNITS,
     LINKS,
+    NEGATIONS,
     POLITE,
     PRONOUNS,
+    SIZE_NOUNS,
     SKIPPABLE,
     TABLE,
     TABLE_SIDE,
@@ -67,6 +70,9 @@ from c2fspace.reasoning.symbolic.query import (
 from c2fspace.reasoning.symbolic.references import ReferenceParser
 
 __all__ = ["parse_instruction", "noun_table"]
+
+#: a negated relation's meaning ("not near X": far from X); a negated direction is no place
+NEGATED = {"near": "far", "far": "near", "inside": "outside", "outside": "inside"}
 
 
 def _on_table(c: Clause) -> bool:
@@ -116,8 +122,12 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
 
     def parse(self) -> Query:
         wants = False
+        negated = False
         while True:
             mark = self.i
+            if self.take(NEGATIONS) is not None:
+                negated = True  # "don't put it near the bowl"
+                continue
             if not self.take(POLITE):
                 break
             wants |= " ".join(self.t[mark : self.i]) in WANTS
@@ -125,10 +135,13 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         clauses: list[Clause] = []
         conj_before: list[bool] = []
         pending: Distance | None = None
+        pending_from: Reference | None = None
         saw_conj = False
         while not self.end():
             if self.take(CONJ):
                 saw_conj = True
+                continue
+            if self._length():
                 continue
             d = self.distance()
             if d is not None:
@@ -145,6 +158,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     clauses[-1] = Clause(last.relation, last.anchors, d, f"{last.text}, {d.text}")
                 else:
                     pending = d
+                    pending_from = self.measured_from
                 continue
             self.clauses = clauses
             clause = self.clause(target)
@@ -173,6 +187,10 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 conj_before.append(True)
             self.extra = []
             saw_conj = False
+        if pending is not None and not clauses and pending_from is not None:
+            # "at half the distance between A and B from the domino": the ring around it
+            clauses.append(Clause("near", (pending_from,), pending, pending.text))
+            pending = None
         if pending is not None:
             if not clauses:
                 raise self.fail(clauses, target, "a distance without a relation it measures")
@@ -238,9 +256,21 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             )
             clauses = clauses[1:]
             notes.append("read the first relation as a qualifier of the object to move")
+        if negated:
+            clauses = [self._negated(c, target) for c in clauses]
+            notes.append("read 'not " + "/".join(NEGATED) + "' as the opposite")
         if self.skipped:
             notes.append("ignored: " + "; ".join(self.skipped))
         return Query(tuple(clauses), target, self.text, tuple(notes))
+
+    def _negated(self, c: Clause, target: Reference | None) -> Clause:
+        """The clause a negated one means ("don't put it near the bowl": far from it)."""
+        opposite = NEGATED.get(c.relation)
+        if opposite is None:
+            raise self.fail(
+                [c], target, f"'not {c.relation}' does not say where; say where it should go"
+            )
+        return Clause(opposite, c.anchors, None, f"not {c.text}")
 
     def _command(self, wants: bool) -> Reference | None:
         """ "put the red mug ..." / "the cup goes ...": the object to move, if named."""
@@ -268,6 +298,9 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 self.i += 1
             elif subject is not None and (self.take(LINKS) is not None or wants):
                 # "I want the ball between ...": the wanted object is the one to move
+                target = subject
+            elif subject is not None and self._skipped_then_clause():
+                # "the domino would look nice just above the cup": the subject moves
                 target = subject
             elif (
                 subject is not None
@@ -300,22 +333,55 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             self.i = save
             self.extra = []
 
+    def _skipped_then_clause(self) -> bool:
+        """Skippable words ("would look nice", "could go") and then a clause (position
+        after the skipped words), or False with the position unchanged."""
+        save, n_skipped = self.i, len(self.skipped)
+        while self.take(POLITE) is not None or self._skip():
+            pass
+        if self.i > save and self._starts_clause():
+            return True
+        self.i = save
+        del self.skipped[n_skipped:]
+        return False
+
     def _skip(self) -> bool:
         """Skip words that say nothing about the place ("would it fit", "as seen from
-        above", "if there is room"): the skippable phrases of words.json."""
+        above", "if there is room", a length): the skippable phrases of words.json."""
         m = self.match(SKIPPABLE)
-        tok = self.peek()
-        if m is None and tok is not None and tok.replace(".", "", 1).isdigit():
-            # "10 cm left of", "2 ball widths right of": no calibration, read the relation
-            for n in (1, 2):
-                if self.peek(n) in LENGTH_UNITS:
-                    m = (True, n + 1)
-                    break
         if m is None:
-            return False
+            return self._length()
         self.skipped.append(" ".join(self.t[self.i : self.i + m[1]]))
         self.i += m[1]
         return True
+
+    def _length(self) -> bool:
+        """ "10 cm", "2 ball widths", "a few centimetres": a length the scene has no
+        calibration for, skipped (the relation after it is read)."""
+        tok = self.peek()
+        amount = self.match(AMOUNTS)
+        if tok is not None and tok.replace(".", "", 1).isdigit():
+            amount = (True, 1)
+        if amount is not None:
+            for n in (amount[1], amount[1] + 1):
+                if self.peek(n) in LENGTH_UNITS:
+                    self.skipped.append(" ".join(self.t[self.i : self.i + n + 1]))
+                    self.i += n + 1
+                    return True
+        # "by about the width of the domino": a length in object sizes
+        save = self.i
+        while self.peek() in ("by", "about", "roughly", "approximately", "around", "nearly"):
+            self.i += 1
+        if self._factor() is None:
+            self.take(AMOUNTS)
+        self.accept("the")
+        if self.peek() in SIZE_NOUNS and self.peek(1) == "of":
+            self.i += 2
+            if self.reference(allow_qualifier=False, required=False) is not None:
+                self.skipped.append(" ".join(self.t[save : self.i]))
+                return True
+        self.i = save
+        return False
 
     def _starts_clause(self) -> bool:
         return (

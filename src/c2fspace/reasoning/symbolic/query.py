@@ -56,14 +56,22 @@ class Selector:
         return d
 
 
+#: qualifier relations that are no clause's: "the bowl *with the ball in it*" (the
+#: anchor is inside the object)
+QUALIFIER_ONLY = ("contains",)
+
+
 @dataclass(frozen=True)
 class Qualifier:
-    """A relative qualifier of a reference: "the mug *inside the tray*"."""
+    """A relative qualifier of a reference: "the mug *inside the tray*", "the bowl *with
+    the ball in it*" (``contains``)."""
 
     relation: str
     anchor: Reference
 
     def __post_init__(self) -> None:
+        if self.relation in QUALIFIER_ONLY:
+            return
         if self.relation not in RELATIONS or self.relation in ("between", "along"):
             raise ParseError(f"a reference cannot be qualified by {self.relation!r}")
 
@@ -84,6 +92,8 @@ class Reference:
         qualifiers: relative qualifiers, applied as filters.
         plural: the phrase named several ("the two mugs", "the blocks").
         text: the words as written (normalised tokens joined by spaces).
+        count: how many it named, when it said ("the two balls on the left": the two
+            leftmost); a hint to the resolver, not part of the program (:meth:`to_dict`).
     """
 
     noun: str
@@ -93,6 +103,7 @@ class Reference:
     qualifiers: tuple[Qualifier, ...] = ()
     plural: bool = False
     text: str = ""
+    count: int | None = None
 
     def __post_init__(self) -> None:
         if not self.noun:
