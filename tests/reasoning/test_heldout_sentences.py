@@ -12,9 +12,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from heldout import Item, check, load_items  # noqa: E402
 
 #: Lines (1-based among the sentences) that still fail, each for a reason in docs/symbolic.md.
-KNOWN_FAILURES = frozenset({18, 60, 95, 108, 116, 125, 155})
-#: The test half's pass count after the fixes (98 of 102; 78 before them).
-EVEN_FLOOR = 98
+KNOWN_FAILURES = frozenset({18, 60, 155})
+#: The test half's pass count after the third round (100 of 102; 98 after the second, 78
+#: before it).
+EVEN_FLOOR = 100
 
 ITEMS = load_items()
 

@@ -34,6 +34,11 @@ from c2fspace.reasoning.symbolic.query import (
     Reference,
 )
 
+#: "in the middle of A and B": between them
+MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
+#: "at the corner of X": near X (but no one place of the table)
+EDGE_WORDS = frozenset({"corner", "edge", "rim", "border", "perimeter", "side"})
+
 
 class ClauseParser(Cursor):
     """One clause: a relation and its anchors (with an optional distance)."""
@@ -204,6 +209,7 @@ class ClauseParser(Cursor):
         save = self.i
         relation = str(rel[0])
         self.i += rel[1]
+        rel_end = self.i
         skip = 0
         while self.peek(skip) in (",", "and", "but", "yet", "also"):
             skip += 1
@@ -243,7 +249,7 @@ class ClauseParser(Cursor):
             if a is None:
                 self.i = save
                 return None
-            if self.accept("and"):
+            if self.accept("and") or self.accept("to") or self.accept("towards"):
                 b = self.reference(bare_open=True)
                 anchors: tuple[Reference, ...] = (a, b)
             elif a.plural:
@@ -266,7 +272,10 @@ class ClauseParser(Cursor):
             return Clause(part, (TABLE,), None, self.span(start))
         pair = self.elliptic_pair()
         first = pair[0] if pair else self.reference(required=False, bare_open=True)
-        if first is None:
+        if first is None or (
+            first.noun == "table" and relation == "near" and EDGE_WORDS & set(self.t[save:rel_end])
+        ):
+            # ("at the edge of the table": which edge is not said)
             self.i = save
             return None
         anchors_list = [first] if pair is None else list(pair)
@@ -289,6 +298,10 @@ class ClauseParser(Cursor):
                 break
         if d is None:
             d = self.distance()
+        words = set(self.t[save : save + rel[1]])
+        if relation == "inside" and len(anchors_list) == 2 and words & MIDDLE_WORDS:
+            # "in the middle of the ring and the disk": between them
+            return Clause("between", tuple(anchors_list), d, self.span(start))
         return Clause(relation, tuple(anchors_list), d, self.span(start))
 
     def _table_part(self, near_only: bool) -> str | None:

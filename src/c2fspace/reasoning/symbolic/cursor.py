@@ -83,6 +83,8 @@ TABLE_CORNERS = phrase_table_of("table_corners")
 #: "the bowl *with* the ball *in it*", "the tray *that has* a cube": what an object holds
 CONTAINS_MARKERS = phrase_table_of("contains_markers")
 CONTAINS_TAILS = phrase_table_of("contains_tails")
+#: "the duck *toy*", "the mug *object*": a generic word after a noun, skipped
+GENERIC_HEADS = word_set("generic_heads")
 #: "the domino *nearer* the duck": after an anchor's noun, the one closest to (farthest from)
 COMPARATIVES = phrase_table_of("comparatives")
 #: "the bear closest to *the camera*": the viewer, at the bottom edge of the picture
@@ -141,7 +143,7 @@ def _vocabulary() -> frozenset[str]:
         for key in table:
             words.update(key)
     words |= set(VERBS) | set(COLOURS) | set(SIZE_WORDS) | set(ATTRIBUTE_WORDS)
-    words |= set(DISTANCE_NOUNS) | set(COUNT_WORDS) | NOT_OBJECTS
+    words |= set(DISTANCE_NOUNS) | set(COUNT_WORDS) | NOT_OBJECTS | GENERIC_HEADS
     words |= word_set("grammar_words")
     return frozenset(words)
 

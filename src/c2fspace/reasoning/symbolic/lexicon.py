@@ -40,7 +40,8 @@ RELATIONS: tuple[str, ...] = (*_SHARED_RELATIONS, "between")
 
 
 def tokenize(text: str) -> list[str]:
-    """Lower-case word tokens, numbers (``1.5``) and commas; other punctuation dropped.
+    """Lower-case word tokens, numbers (``1.5``) and commas (a semicolon is a comma);
+    other punctuation dropped.
 
     Hyphenated and run-together forms are unified first ("left-most" → "leftmost",
     "teddy-bear" → "teddy bear", "2x" → "2 times").
@@ -52,6 +53,7 @@ def tokenize(text: str) -> list[str]:
     t = re.sub(r"\bx\s*(\d+(?:\.\d+)?)\b", r"\1 times", t)
     t = re.sub(r"(?<![\w.])-\s*(?=\d)", " minus ", t)  # "by -3 times": a sign, kept
     t = t.replace("-", " ")
+    t = t.replace(";", " , ")  # "left of the ring; above the cube": a clause boundary
     t = re.sub(r"\b(colou?red|tinted|hued)\b", " ", t)
     t = re.sub(r"(\w)'s\b", r"\1 is", t)
     return re.findall(r"\d+(?:\.\d+)?|[a-z]+|,", t)

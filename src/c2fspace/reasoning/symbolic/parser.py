@@ -368,6 +368,14 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     self.skipped.append(" ".join(self.t[self.i : self.i + n + 1]))
                     self.i += n + 1
                     return True
+            noun = self._noun_at(self.i + amount[1])
+            if noun is not None:
+                after = self.i + amount[1] + noun[1]
+                if match_phrase(self.t, after, RELATION_PHRASES) is not None:
+                    # "one block to the left of the duck": a length in object sizes
+                    self.skipped.append(" ".join(self.t[self.i : after]))
+                    self.i = after
+                    return True
         # "by about the width of the domino": a length in object sizes
         save = self.i
         while self.peek() in ("by", "about", "roughly", "approximately", "around", "nearly"):

@@ -15,6 +15,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     DETERMINERS,
     EVERYTHING,
     FOLLOW_MODIFIERS,
+    GENERIC_HEADS,
     IMAGE_SIDES,
     IMAGE_WORDS,
     IN_IMAGE,
@@ -123,6 +124,8 @@ class ReferenceParser(Cursor):
                 save_of = self.i
                 self.i += s[1] + 1
                 inner = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+                if inner is not None and not inner.plural:
+                    inner = None  # "on the left of the mug": a side of it, not a pick
                 key = str(s[0])
                 if inner is not None and key in ("left", "right", "top", "bottom", "middle"):
                     sel = Selector(key, rank or 1)
@@ -190,6 +193,9 @@ class ReferenceParser(Cursor):
             return None
         canon, n, is_plural = noun_m
         self.i += n
+        if self.peek() in GENERIC_HEADS and self._noun_at(self.i + 1) is None:
+            self.i += 1  # "the duck toy", "the mug object"
+        noun_end = self.i
         plural = plural or is_plural
         quals: list[Qualifier] = []
         # post-modifiers
@@ -223,6 +229,12 @@ class ReferenceParser(Cursor):
                 rank = None
                 continue
             if self.take(IN_IMAGE) is not None:  # "the lowest domino in the image"
+                continue
+            c = self._colour_at(self.i) if color is None else None
+            if c is not None and self.i == noun_end and not self._noun_follows(c[1]):
+                # "the ring coloured yellow" (tokenised "the ring yellow")
+                color = c[0]
+                self.i += c[1]
                 continue
             save = self.i
             if self.take(QUAL_MARKERS) is not None and self._colour_at(self.i) is not None:
