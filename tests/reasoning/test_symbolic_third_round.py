@@ -137,6 +137,24 @@ def test_a_cube_label_is_a_block() -> None:
     assert _ids("left of the second cube from the left", scene) == [2]
 
 
+def test_a_colour_takes_a_kindred_noun_but_not_a_stand_in() -> None:
+    # 0010: a green lego brick and a blue block: "the blue brick" is the block (a brick is
+    # a block); 0005: a purple mug and a black bowl: "the black mug" is no bowl
+    assert program("put it below the blue brick", "0010") == {"below:2"}
+    with pytest.raises(ObjectNotFoundError, match="the scene has"):
+        program("put it next to the black mug", "0005")
+    with pytest.raises(ObjectNotFoundError, match="the scene has"):
+        program("put it left of the purple bowl", "0005")
+
+
+def test_a_qualifier_may_pick_a_looser_noun() -> None:
+    # 7000 has lego bricks and a tray holding a cube: "the box" with a cube in it is the tray
+    assert program("put it next to the box with the cube in it", "7000") == {"near:1"}
+    # ... but not a stand-in when the noun's own kind is there: 0005's mug holds nothing
+    with pytest.raises(ObjectNotFoundError, match="the scene has"):
+        program("put it next to the mug with the pink cube in it", "0005")
+
+
 # ----------------------------------------------------------------------------- grammar
 
 

@@ -29,6 +29,11 @@ TABLE = "table"
 
 #: canonical noun → nouns it may stand for when the scene has none of its own kind
 RELATED_NOUNS: dict[str, tuple[str, ...]] = word_groups("related_nouns")
+#: the related nouns of the same kind ("brick" for a block, "donut" for a ring): a colour
+#: may pick one of them over the noun's own objects ("the blue brick" is the blue block
+#: when the lego brick is green), where another related noun only stands in when the
+#: scene has none of the noun's kind ("the black mug" is not the black bowl)
+KINDRED_NOUNS: dict[str, tuple[str, ...]] = word_groups("kindred_nouns")
 
 #: word → the canonical nouns it may name ("bin" is a tray or a box)
 _SYNONYM_OF: dict[str, set[str]] = {}
@@ -64,8 +69,9 @@ class Resolved:
         return " / ".join(o.describe() for o in self.objects)
 
 
-#: same_noun's level of a label broader than the word ("container" for "bowl")
-BROADER = 2.4
+#: same_noun's levels of a label broader than the word ("container" for "bowl"), of a
+#: related noun of the same kind and of another related noun
+BROADER, KINDRED, RELATED = 2.4, 2.5, 2.6
 #: noun → the outline it has seen from above ("square": block, box, tray; "round": bowl,
 #: plate, ring, cylinder, ball), for objects named only by a broader label or a related
 #: noun: "the box" is the cube, not the round container
@@ -79,10 +85,13 @@ SQUARE_FILL, ROUND_FILL = 0.9, 0.86
 
 def _tier(level: float) -> int:
     """Colour chooses within a tier of noun levels: the label, a synonym or a broader
-    label (0); the head word (1); a related noun (2); any object (3)."""
+    label (0); the head word (1); a related noun of the same kind (2); another related
+    noun (3); any object (4)."""
     if level <= 1 or level == BROADER:
         return 0
-    return 1 if level <= 2 else 2 if level < 3 else 3
+    if level <= 2:
+        return 1
+    return 2 if level == KINDRED else 3 if level == RELATED else 4
 
 
 def outline(obj: SceneObject) -> str | None:
@@ -121,9 +130,10 @@ def canonical_nouns(word: str | None) -> set[str]:
 def same_noun(label: str | None, noun: str) -> float | None:
     """How well ``label`` matches ``noun``: 0 exact (or a word of the noun's one synonym
     group: a "cube" label for "block"), 1 a synonym or a category word that covers it ("the
-    container" for a tray), 2 head word, 2.5 a label broader than the noun ("container"
-    for "bowl") or a related noun (words.json ``related_nouns``: a block for "brick"), 3
-    any object ("the thing"), None not at all."""
+    container" for a tray), 2 head word, 2.4 a label broader than the noun ("container"
+    for "bowl"), 2.5 a related noun of the same kind (words.json ``kindred_nouns``: a block
+    for "brick"), 2.6 another related noun (``related_nouns``: a bowl for "mug"), 3 any
+    object ("the thing"), None not at all."""
     if noun == "object":
         return 3
     if not label:
@@ -147,7 +157,8 @@ def same_noun(label: str | None, noun: str) -> float | None:
         return 2
     near = {r for c in canonical_nouns(noun) for r in RELATED_NOUNS.get(c, ())}
     if canonical_nouns(lab) & near:  # "the brick" finds a block when no lego brick is there
-        return 2.5
+        kin = {r for c in canonical_nouns(noun) for r in KINDRED_NOUNS.get(c, ())}
+        return KINDRED if canonical_nouns(lab) & kin else RELATED
     return None
 
 
@@ -178,6 +189,8 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
             tiers.setdefault(_tier(lv), []).extend(levels[lv])
         coloured: list[SceneObject] = []
         for tier in sorted(tiers):
+            if tier == 3 and (0 in tiers or 1 in tiers):
+                break  # the scene has the noun's own kind: a stand-in may not take its colour
             coloured = coloured_as(ref.color, tiers[tier], scene)
             if coloured or min(levels) >= 3:
                 break
@@ -187,6 +200,27 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
         if not coloured:
             raise _not_found(ref, scene, f"no {ref.color} {ref.noun}")
         cands = coloured
+    # without a colour, a qualifier that holds for none of the best-named objects may
+    # hold for those named more loosely ("the box with the cube in it" is the tray when
+    # the scene has blocks), but not for a stand-in when the noun's own kind is there
+    groups = [cands]
+    if ref.color is None and ref.qualifiers:
+        own = any(_tier(lv) <= 1 for lv in levels)
+        groups += [
+            levels[lv] for lv in sorted(levels) if lv > min(levels) and not (own and lv == RELATED)
+        ]
+    failure: ObjectNotFoundError | None = None
+    for group in groups:
+        try:
+            return _select(ref, group, scene, depth)
+        except ObjectNotFoundError as e:
+            failure = failure or e
+    assert failure is not None
+    raise failure
+
+
+def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) -> Resolved:
+    """Attributes, qualifiers and selectors applied to a reference's candidates."""
     if ref.attributes:
         tagged = [o for o in cands if _has_attributes(o, ref.attributes)]
         if tagged:
