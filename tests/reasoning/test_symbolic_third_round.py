@@ -25,7 +25,7 @@ from c2fspace.reasoning.symbolic.solver import _table_field, ground_query
 sys.path.insert(0, str(Path(__file__).parent))
 
 import peer_tabletop as pt  # noqa: E402
-from heldout import FRESH, FRESH_B, check, load_items, program  # noqa: E402
+from heldout import FRESH, FRESH_B, FRESH_C, check, load_items, program  # noqa: E402
 
 # ----------------------------------------------------------------------------- colour
 
@@ -147,6 +147,11 @@ def test_a_colour_takes_a_kindred_noun_but_not_a_stand_in() -> None:
         program("put it left of the purple bowl", "0005")
 
 
+def test_a_negated_containment_qualifier_is_outside() -> None:
+    assert program("put it just above the cylinder that isn't in the tray", "0000") == {"above:2"}
+    assert program("put it below the higher of the two teddy bears", "0005") == {"below:2"}
+
+
 def test_a_qualifier_may_pick_a_looser_noun() -> None:
     # 7000 has lego bricks and a tray holding a cube: "the box" with a cube in it is the tray
     assert program("put it next to the box with the cube in it", "7000") == {"near:1"}
@@ -232,11 +237,17 @@ def test_peer_programs_are_read_as_intended() -> None:
 #: reason in docs/symbolic.md
 FRESH_KNOWN_FAILURES = frozenset({67})
 FRESH_B_KNOWN_FAILURES: frozenset[int] = frozenset()
+#: batch C measured 65 / 73 when first run (61 before the round); then 72 / 73
+FRESH_C_KNOWN_FAILURES = frozenset({31})
 
 
 @pytest.mark.parametrize(
     ("path", "n", "known"),
-    [(FRESH, 147, FRESH_KNOWN_FAILURES), (FRESH_B, 71, FRESH_B_KNOWN_FAILURES)],
+    [
+        (FRESH, 147, FRESH_KNOWN_FAILURES),
+        (FRESH_B, 71, FRESH_B_KNOWN_FAILURES),
+        (FRESH_C, 73, FRESH_C_KNOWN_FAILURES),
+    ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:
     items = load_items(path)

@@ -249,7 +249,12 @@ class ClauseParser(Cursor):
             if a is None:
                 self.i = save
                 return None
-            if self.accept("and") or self.accept("to") or self.accept("towards"):
+            mark = self.i
+            joined = self.accept("and") or self.accept("to") or self.accept("towards")
+            if joined and a.plural and (self.match(RELATION_PHRASES) or self.match(FILLERS)):
+                self.i = mark  # "between the two bears and to the right of the bowl"
+                joined = False
+            if joined:
                 b = self.reference(bare_open=True)
                 anchors: tuple[Reference, ...] = (a, b)
             elif a.plural:

@@ -42,6 +42,8 @@ DISTANCE_LEADS = phrase_table_of("distance_leads")
 LINKS = phrase_table_of("links")
 DISTANCE_NOUNS = word_set("distance_nouns")
 QUAL_MARKERS = phrase_table_of("qualifier_markers")
+#: "the cylinder *that isn't* in the tray": a negated containment qualifier (outside)
+NEG_QUAL_MARKERS = phrase_table_of("negated_qualifier_markers")
 POS_BLOCKERS = word_set("position_blockers")
 TABLE = Reference("table", text="the table")
 TABLE_SIDE: dict[str, str] = word_map("table_sides")
@@ -126,6 +128,7 @@ def _vocabulary() -> frozenset[str]:
         DISTANCE_LEADS,
         LINKS,
         QUAL_MARKERS,
+        NEG_QUAL_MARKERS,
         IMAGE_SIDES,
         IN_IMAGE,
         ITS,

@@ -20,6 +20,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     IMAGE_WORDS,
     IN_IMAGE,
     MARKED_QUALIFIERS,
+    NEG_QUAL_MARKERS,
     OPPOSITE,
     POS_BLOCKERS,
     QUAL_MARKERS,
@@ -301,8 +302,13 @@ class ReferenceParser(Cursor):
                     quals.extend(Qualifier("contains", r) for r in held)
                     continue
                 save = self.i
-                marked = self.take(QUAL_MARKERS) is not None
+                negated = self.take(NEG_QUAL_MARKERS) is not None
+                marked = negated or self.take(QUAL_MARKERS) is not None
                 rel = self.match(RELATION_PHRASES)
+                if negated and rel is not None:
+                    # "the cylinder that isn't in the tray": the one outside it
+                    flipped = {"inside": "outside", "outside": "inside"}.get(str(rel[0]))
+                    rel = (flipped, rel[1]) if flipped else None
                 # without "that is", only containment and nearness qualify a noun:
                 # "the mug in the tray", "the block next to the duck"; a bare
                 # direction after a noun ("the bowl to the left of the plate") is
