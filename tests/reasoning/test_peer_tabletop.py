@@ -19,9 +19,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 import peer_tabletop as pt  # noqa: E402
 
 #: successes of Grounder.default() on the 60 tasks of seed 0, with the point taken from
-#: the region's footprint-aware placement: 55 / 60 measured (11 / 60 before this round's
-#: fixes; 58 / 60 when the most probable pixel is taken instead of the placement)
-FLOOR = 55
+#: the region's footprint-aware placement: 57 / 60 measured after issue 12's third round
+#: (colour families, noun levels; 55 / 60 before it, 11 / 60 before the second round)
+FLOOR = 57
 
 
 @pytest.fixture(scope="module")
