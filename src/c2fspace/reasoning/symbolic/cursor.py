@@ -42,6 +42,8 @@ DISTANCE_LEADS = phrase_table_of("distance_leads")
 LINKS = phrase_table_of("links")
 DISTANCE_NOUNS = word_set("distance_nouns")
 QUAL_MARKERS = phrase_table_of("qualifier_markers")
+#: "the cylinder *that isn't* in the tray": a negated containment qualifier (outside)
+NEG_QUAL_MARKERS = phrase_table_of("negated_qualifier_markers")
 POS_BLOCKERS = word_set("position_blockers")
 TABLE = Reference("table", text="the table")
 TABLE_SIDE: dict[str, str] = word_map("table_sides")
@@ -83,6 +85,8 @@ TABLE_CORNERS = phrase_table_of("table_corners")
 #: "the bowl *with* the ball *in it*", "the tray *that has* a cube": what an object holds
 CONTAINS_MARKERS = phrase_table_of("contains_markers")
 CONTAINS_TAILS = phrase_table_of("contains_tails")
+#: "the duck *toy*", "the mug *object*": a generic word after a noun, skipped
+GENERIC_HEADS = word_set("generic_heads")
 #: "the domino *nearer* the duck": after an anchor's noun, the one closest to (farthest from)
 COMPARATIVES = phrase_table_of("comparatives")
 #: "the bear closest to *the camera*": the viewer, at the bottom edge of the picture
@@ -124,6 +128,7 @@ def _vocabulary() -> frozenset[str]:
         DISTANCE_LEADS,
         LINKS,
         QUAL_MARKERS,
+        NEG_QUAL_MARKERS,
         IMAGE_SIDES,
         IN_IMAGE,
         ITS,
@@ -141,7 +146,7 @@ def _vocabulary() -> frozenset[str]:
         for key in table:
             words.update(key)
     words |= set(VERBS) | set(COLOURS) | set(SIZE_WORDS) | set(ATTRIBUTE_WORDS)
-    words |= set(DISTANCE_NOUNS) | set(COUNT_WORDS) | NOT_OBJECTS
+    words |= set(DISTANCE_NOUNS) | set(COUNT_WORDS) | NOT_OBJECTS | GENERIC_HEADS
     words |= word_set("grammar_words")
     return frozenset(words)
 
