@@ -141,3 +141,30 @@ def test_the_one_graph_inference_path_gives_pyg_s_gpsconv_output():
         pyg = model(x, pe, ei, ea, torch.zeros(n, dtype=torch.long))
     torch.testing.assert_close(ours, pyg, atol=1e-5, rtol=1e-5)
     assert (ours - pyg).abs().max() < 1e-4 and ours.std() > 0  # a real output, not constant
+
+
+def test_a_cached_graph_encoding_gives_the_same_output_bit_for_bit():
+    """A warm refinement reuses the image-only encodings (PE and per-layer edge terms);
+    the residual logits must be exactly those of a forward pass that computes them."""
+    torch.manual_seed(3)
+    rng = np.random.default_rng(3)
+    model = GPSRefiner(GPSConfig()).eval()
+    for module in model.modules():
+        if isinstance(module, torch.nn.BatchNorm1d):
+            module.running_mean.uniform_(-1, 1)
+            module.running_var.uniform_(0.5, 2)
+    n = 150
+    ei, ea = _random_graph(n, rng)
+    pe = torch.rand(n, 8)
+    with torch.inference_mode():
+        encoding = model.encode_graph(pe, ea)
+        assert encoding.pe.shape == (n, 16) and len(encoding.edges) == model.config.layers
+        for _ in range(2):  # two instructions on one image: new node features each time
+            x = torch.rand(n, GPSConfig().node_features)
+            fresh = model(x, pe, ei, ea, None)
+            cached = model(x, pe, ei, ea, None, encoding=encoding)
+            assert torch.equal(fresh, cached) and fresh.std() > 0
+    with pytest.raises(RefinementError, match="one graph"):
+        model(x, pe, ei, ea, torch.zeros(n, dtype=torch.long), encoding=encoding)
+    with pytest.raises(RefinementError, match="inference"):
+        model.train().encode_graph(pe, ea)

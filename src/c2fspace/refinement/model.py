@@ -12,15 +12,18 @@ from __future__ import annotations
 import contextlib
 import threading
 from collections.abc import Iterator
+from dataclasses import dataclass
 
 import torch
 from torch import nn
 
+from c2fspace.core.errors import RefinementError
 from c2fspace.refinement.gps_config import GPSConfig
 
 __all__ = [
     "GPSConfig",
     "GPSRefiner",
+    "GraphEncoding",
     "attention_fast_path_off",
     "combine_logits",
     "focal_loss",
@@ -56,6 +59,25 @@ def attention_fast_path_off() -> Iterator[None]:
             _FAST_PATH_USERS -= 1
             if _FAST_PATH_USERS == 0:
                 torch.backends.mha.set_fastpath_enabled(_FAST_PATH_SAVED)
+
+
+@dataclass(frozen=True)
+class GraphEncoding:
+    """The image-only part of the network's work on one graph, in eval mode.
+
+    Attributes:
+        pe: float (N, hidden // 4), the encoded positional encodings.
+        edges: one float (E, hidden) per GPS layer, that layer's GINE edge term
+            ``lin(edge_encoder(edge_attr))``.
+
+    Neither depends on the instruction, so a prepared image keeps them and a warm
+    refinement skips them (:meth:`GPSRefiner.encode_graph`); ``forward`` with an
+    encoding runs the same operations on the same values as without, so its output
+    is bit for bit the same.
+    """
+
+    pe: torch.Tensor
+    edges: tuple[torch.Tensor, ...]
 
 
 class GPSRefiner(nn.Module):
@@ -94,6 +116,17 @@ class GPSRefiner(nn.Module):
             )
         self.head = nn.Sequential(nn.Linear(h, h // 2), nn.ReLU(), nn.Linear(h // 2, 1))
 
+    def encode_graph(self, pe: torch.Tensor, edge_attr: torch.Tensor) -> GraphEncoding:
+        """The :class:`GraphEncoding` of one graph's PE float (N, pe_dim) and edge
+        features float (E, F_e); eval mode only (BatchNorm uses its running statistics)."""
+        if self.training:
+            raise RefinementError("encode_graph is for inference: call model.eval() first")
+        edges = self.edge_encoder(edge_attr)
+        terms = tuple(
+            layer.conv.lin(edges) if layer.conv.lin is not None else edges for layer in self.layers
+        )
+        return GraphEncoding(self.pe_encoder(pe), terms)
+
     def forward(
         self,
         x: torch.Tensor,
@@ -101,23 +134,33 @@ class GPSRefiner(nn.Module):
         edge_index: torch.Tensor,
         edge_attr: torch.Tensor,
         batch: torch.Tensor | None = None,
+        encoding: GraphEncoding | None = None,
     ) -> torch.Tensor:
+        """Residual logits float (N,); ``encoding`` (one graph in eval mode only) is
+        :meth:`encode_graph` of this ``pe`` and ``edge_attr``, computed earlier."""
         with attention_fast_path_off():
-            hidden = torch.cat([self.node_encoder(x), self.pe_encoder(pe)], dim=-1)
-            edges = self.edge_encoder(edge_attr)
             one_graph = batch is None and not self.training
-            for layer in self.layers:
-                if one_graph:
-                    hidden = _gps_layer_one_graph(layer, hidden, edge_index, edges)
-                else:
+            if encoding is None and one_graph:
+                encoding = self.encode_graph(pe, edge_attr)
+            if encoding is not None:
+                if not one_graph:
+                    raise RefinementError("a GraphEncoding is for one graph in eval mode")
+                hidden = torch.cat([self.node_encoder(x), encoding.pe], dim=-1)
+                for layer, e in zip(self.layers, encoding.edges, strict=True):
+                    hidden = _gps_layer_one_graph(layer, hidden, edge_index, e)
+            else:
+                hidden = torch.cat([self.node_encoder(x), self.pe_encoder(pe)], dim=-1)
+                edges = self.edge_encoder(edge_attr)
+                for layer in self.layers:
                     hidden = layer(hidden, edge_index, batch, edge_attr=edges)
             return self.head(hidden).squeeze(-1)
 
 
 def _gps_layer_one_graph(
-    layer: nn.Module, x: torch.Tensor, edge_index: torch.Tensor, edges: torch.Tensor
+    layer: nn.Module, x: torch.Tensor, edge_index: torch.Tensor, e: torch.Tensor
 ) -> torch.Tensor:
-    """``GPSConv.forward`` in eval mode for one graph, float (N, h) -> (N, h).
+    """``GPSConv.forward`` in eval mode for one graph, float (N, h) -> (N, h); ``e`` is
+    the layer's GINE edge term float (E, h) (:attr:`GraphEncoding.edges`).
 
     The same operations in the same order (GINE message ``relu(x_j + lin(e))`` summed
     at the target, ``nn((1 + eps) x + sum)``; attention over all nodes; the three
@@ -128,7 +171,6 @@ def _gps_layer_one_graph(
     at ~480 nodes.
     """
     conv = layer.conv
-    e = conv.lin(edges) if conv.lin is not None else edges
     messages = (x.index_select(0, edge_index[0]) + e).relu()
     summed = torch.zeros_like(x).index_add_(0, edge_index[1], messages)
     local = layer.norm1(conv.nn((1 + conv.eps) * x + summed) + x)

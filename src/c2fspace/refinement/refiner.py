@@ -43,7 +43,7 @@ from c2fspace.refinement.features import (
     reference_features,
 )
 from c2fspace.refinement.graph import RegionGraph, region_adjacency
-from c2fspace.refinement.model import GPSConfig, GPSRefiner, combine_logits
+from c2fspace.refinement.model import GPSConfig, GPSRefiner, GraphEncoding, combine_logits
 from c2fspace.refinement.posenc import laplacian_pe
 from c2fspace.refinement.superpixels import (
     SuperpixelConfig,
@@ -105,6 +105,7 @@ class PreparedImage:
     pe: np.ndarray
     seconds: dict[str, float] = field(default_factory=dict)
     _objects: OrderedDict[str, ObjectLayout] = field(default_factory=OrderedDict, repr=False)
+    _encodings: dict[int, tuple[Any, Any]] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @property
@@ -175,6 +176,23 @@ class PreparedImage:
                 while len(self._objects) > _CACHE_SIZE:
                     self._objects.popitem(last=False)
         return hit
+
+    def encoding(self, model: GPSRefiner) -> GraphEncoding:
+        """``model``'s :class:`~.model.GraphEncoding` of this image's graph (its PE and
+        edge terms, which no instruction changes), computed on first use per model; call
+        inside ``torch.inference_mode()`` with the model in eval mode."""
+        import torch
+
+        with self._lock:
+            hit = self._encodings.get(id(model))
+        if hit is not None and hit[0] is model:
+            return hit[1]
+        encoding = model.encode_graph(
+            torch.from_numpy(self.pe), torch.from_numpy(self.graph.edge_attr)
+        )
+        with self._lock:
+            self._encodings[id(model)] = (model, encoding)
+        return encoding
 
     def object_feats(self, object_mask: np.ndarray | None, smoothed: np.ndarray) -> np.ndarray:
         """Columns 10-19 of the node features, float32 (N, 10): the object features of
@@ -484,6 +502,7 @@ class Refiner:
                     torch.from_numpy(prepared.graph.edge_index),
                     torch.from_numpy(prepared.graph.edge_attr),
                     None,
+                    encoding=prepared.encoding(self.model),
                 )
                 logits = combine_logits(torch.from_numpy(pseudo), res, self.spec.alpha)
         t2 = time.perf_counter()
