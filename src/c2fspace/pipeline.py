@@ -321,7 +321,7 @@ class Grounder:
             footprint = object_footprint(moved.object)
         if footprint is not None:
             t0 = time.perf_counter()
-            placement = _placement(scene, probability, mask, footprint, moved)
+            placement = _placement(scene, probability, mask, footprint, moved, coarse.support)
             timings["placement"] = time.perf_counter() - t0
             trace["placement"] = placement.to_dict() if placement is not None else None
         timings["total"] = time.perf_counter() - t_all
@@ -448,9 +448,12 @@ def _placement(
     mask: np.ndarray,
     footprint: np.ndarray,
     moved: MovedObject | None,
+    support: np.ndarray | None = None,
 ) -> Placement | None:
     """Where the footprint fits in the region (within the workspace), off every object
-    but the moved one and those the region stands on (see core.placement)."""
+    but the moved one and those the region stands on, where the refined region and
+    the coarse stage's ``support`` (bool (H, W) or None) agree first (see
+    core.placement)."""
     region = Region(probability=probability, mask=mask)
     return place_footprint(
         region,
@@ -458,6 +461,7 @@ def _placement(
         obstacles=obstacle_mask(mask, scene.objects, scene.moved),
         workspace=scene.workspace,
         object_id=moved.object.id if moved is not None else None,
+        support=support,
     )
 
 

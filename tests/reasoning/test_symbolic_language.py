@@ -201,21 +201,32 @@ def test_category_nouns_find_their_objects() -> None:
         ground_query(parse_instruction("left of the zebra"), scene)
 
 
-def test_close_to_keeps_the_moved_object_off_its_reference() -> None:
-    spec = colour_scene(["maroon", "olive"], label="bowl")
-    spec["objects"][0].update(cx=100, cy=120, rx=24, ry=24, shape="disc")
-    spec["objects"][1].update(label="box", cx=230, cy=120, rx=20, ry=20)
-    scene = build_scene(spec)
-    q = parse_instruction("put the box close to the bowl")
-    g = ground_query(q, scene)
-    assert g.target is not None and g.target.label == "box"
-    sol = solve(g)
-    bowl = scene.objects[0].mask
+def test_close_to_is_where_the_moved_objects_footprint_may_lie() -> None:
+    # "close to X" is the pixels the moved object may cover (as the benchmark's ground
+    # truth is): right up to X's clearance, out to the reach; the footprint-aware
+    # placement, not a ring pushed outward by half the object, keeps it off X
     from scipy.ndimage import distance_transform_edt
 
-    gap = distance_transform_edt(~bowl)
-    half = 0.5 * 41  # the box is 41 px wide
-    assert sol.part.any() and float(gap[sol.part].min()) >= half - 1.0
+    from c2fspace.core.placement import obstacle_mask, place_footprint, placed_footprint
+    from c2fspace.core.region import Region
+
+    spec = colour_scene(["maroon", "olive"], label="bowl")
+    spec["objects"][0].update(cx=100, cy=120, rx=24, ry=24, shape="disc")
+    spec["objects"][1].update(label="box", cx=230, cy=120, rx=10, ry=10)
+    scene = build_scene(spec)
+    g = ground_query(parse_instruction("put the box close to the bowl"), scene)
+    assert g.target is not None and g.target.label == "box"
+    sol = solve(g)
+    bowl, box = scene.objects[0], scene.objects[1]
+    gap = distance_transform_edt(~bowl.mask)
+    reach = 0.6 * 49  # clip(0.6 s, 35, 80) px at 480 px height; this image is 240 tall
+    assert sol.part.any() and float(gap[sol.part].min()) < 4.0
+    assert float(gap[sol.part].max()) <= reach + 1.0
+    region = Region(probability=sol.part.astype(np.float32), mask=sol.part)
+    pl = place_footprint(region, box.mask, obstacles=obstacle_mask(sol.part, scene.objects, box))
+    assert pl is not None and pl.fits
+    placed = placed_footprint(box.mask, pl, scene.shape)
+    assert not (placed & bowl.mask).any() and float(gap[placed].max()) <= reach + 1.0
 
 
 def test_robustness_test_half_meets_the_targets() -> None:

@@ -7,7 +7,8 @@ in-plane rotation it correlates the rotated footprint with the probability map
 penalises footprint pixels outside the region mask (or the image) and on obstacles,
 so the chosen pose keeps the whole footprint inside and free when it can.
 :func:`place_footprint` runs it for a :class:`~c2fspace.core.region.Region` inside a
-workspace and returns the :class:`~c2fspace.core.region.Placement` with an honest
+workspace (where the region and a second reading of it, the coarse stage's support,
+agree first) and returns the :class:`~c2fspace.core.region.Placement` with an honest
 ``fits`` / ``score`` measured on the rasterised footprint; :func:`footprint_fit`
 is that measurement, shared by the Grounder and the benchmark's placement score.
 
@@ -345,15 +346,22 @@ def place_footprint(
     object_id: int | None = None,
     clearance: float | None = None,
     spread: float | None = None,
+    support: np.ndarray | None = None,
 ) -> Placement | None:
     """The point and yaw at which ``footprint_mask`` fits inside ``region``.
 
     The free region is the region's mask within ``workspace`` (bool (H, W);
     ``None``: the whole image) less ``obstacles`` (bool (H, W), e.g.
-    :func:`obstacle_mask`). The footprint is fitted first in the region's confident
-    core (its pixels at or above the :data:`CORE_QUANTILES` of its probability, the most confident first, and only in
-    the connected part holding the most probable pixel), then,
-    when it fits nowhere there, in the whole free region. Among the poses whose
+    :func:`obstacle_mask`). With a ``support`` (bool (H, W): a second, independent
+    reading of where the region is, such as the coarse stage's pixel-exact
+    :attr:`~c2fspace.core.region.CoarseRegion.support`), the footprint is fitted
+    first where both agree (the free region within the support), then in the free
+    region alone; the two disagree mostly along the edges, where a footprint that
+    fits one of them only is most often outside the true region. In each, the
+    footprint is fitted first in the confident core (its pixels at or above the
+    :data:`CORE_QUANTILES` of the region's probability, the most confident first,
+    and only in the connected part holding the most probable pixel), then, when it
+    fits nowhere there, in all of it. Among the poses whose
     rotated footprint lies wholly in it, those keeping the largest clearance from its
     edge, up to ``clearance`` px (default :data:`CLEARANCE`), are kept, and the one
     with the highest mean probability over the footprint and ``spread`` px around it
@@ -375,14 +383,23 @@ def place_footprint(
     cap = CLEARANCE * min(mask.shape) / 480.0 if clearance is None else float(clearance)
     spread = SPREAD * min(mask.shape) / 480.0 if spread is None else float(spread)
     fp = _check_footprint(footprint_mask)
+    places = [free]
+    if support is not None:
+        agreed = free & np.asarray(support, dtype=bool)
+        if agreed.any():
+            places.insert(0, agreed)
+    levels = [np.quantile(prob[mask], q) for q in CORE_QUANTILES]
     pose = None
-    for q in CORE_QUANTILES:  # the most confident core the footprint fits in
-        core = _peak_component(free & (prob >= np.quantile(prob[mask], q)), prob)
-        pose = _deepest_pose(prob, core, fp, angles, cap, spread)
+    for place in places:
+        for level in levels:  # the most confident core the footprint fits in
+            core = _peak_component(place & (prob >= level), prob)
+            pose = _deepest_pose(prob, core, fp, angles, cap, spread)
+            if pose is not None:
+                break
+        if pose is None:
+            pose = _deepest_pose(prob, place, fp, angles, cap, spread)
         if pose is not None:
             break
-    if pose is None:
-        pose = _deepest_pose(prob, free, fp, angles, cap, spread)
     if pose is None:
         pose = placement_pose(
             Region(probability=prob, mask=mask), footprint_mask, angles, obstacle_mask=obstacles

@@ -68,6 +68,10 @@ class CoarseRegion:
         analysis: the instruction analysis the loop used.
         visual_prompts: the images the loop sent, by the names its trace gives them
             (``"round0-propose"`` ...), each uint8 (H', W', 3); empty when none were made.
+        support: bool (H, W), the backend's own pixel-exact reading of the region (the
+            symbolic reasoner's best part of its field, which the ellipses approximate),
+            or ``None`` when the backend answers ellipses only (a VLM). The Grounder
+            fits the moved object's footprint inside it first (core.placement).
     """
 
     ellipses: list[Ellipse]
@@ -75,12 +79,15 @@ class CoarseRegion:
     trace: dict[str, Any] = field(default_factory=dict)
     analysis: InstructionAnalysis = field(default_factory=InstructionAnalysis)
     visual_prompts: dict[str, np.ndarray] = field(default_factory=dict)
+    support: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.ellipses = list(self.ellipses)
         if not self.ellipses:
             raise GeometryError("a coarse region needs at least one ellipse")
         self.mask = check_mask(self.mask, name="coarse mask")
+        if self.support is not None:
+            self.support = check_mask(self.support, self.mask.shape, name="coarse support")
 
     @property
     def shape(self) -> tuple[int, int]:

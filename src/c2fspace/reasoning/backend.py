@@ -4,10 +4,13 @@ The loop (``reasoning/loop.py``) owns the control flow, the visual prompts and
 the trace; a backend (the VLM client, the offline symbolic reasoner, a scripted
 test double) only answers the four questions below (analyse, propose, validate
 physical, validate semantic), plus :meth:`ReasoningBackend.object_phrases`, which
-the pipeline asks before any object is known (to prompt perception).
+the pipeline asks before any object is known (to prompt perception), and
+:meth:`ReasoningBackend.support`, which the loop asks once after its last round
+(the backend's own pixel-exact reading of the region, when it has one).
 :class:`BackendBase` gives the bookkeeping methods (usage, describe, exchanges,
-object phrases) their defaults, so a backend need only write the four questions. All coordinates are pixels
-of the original image, (x, y), origin top-left, y down.
+object phrases, support) their defaults, so a backend need only write the four
+questions. All coordinates are pixels of the original image, (x, y), origin
+top-left, y down.
 """
 
 from __future__ import annotations
@@ -121,7 +124,9 @@ class ReasoningBackend(Protocol):
     objects equally well (``[{"phrase", "candidates": [str, ...], "used"}]``), which
     the loop copies into its trace and the grounder turns into an ``ambiguous`` status;
     ``pop_exchanges()`` this thread's exchange records since the last pop (``[]``
-    when the backend keeps none)."""
+    when the backend keeps none); ``support(scene, instruction)`` the pixels where
+    the backend's own reading of the instruction puts the region, bool (H, W), or
+    ``None`` when its answer is the ellipses alone (a VLM)."""
 
     name: str
 
@@ -141,14 +146,17 @@ class ReasoningBackend(Protocol):
 
     def pop_exchanges(self) -> list[dict[str, Any]]: ...
 
+    def support(self, scene: Scene, instruction: str) -> np.ndarray | None: ...
+
 
 class BackendBase:
     """Defaults for the bookkeeping half of :class:`ReasoningBackend`.
 
     A subclass writes ``name`` and the four questions; it inherits no usage
-    counters, no description, no exchange records, and object phrases read from
-    ``analyse`` on an object-free scene (reused by the loop, which is right for a
-    backend whose analysis reads the instruction only).
+    counters, no description, no exchange records, no support (its region is its
+    ellipses), and object phrases read from ``analyse`` on an object-free scene
+    (reused by the loop, which is right for a backend whose analysis reads the
+    instruction only).
     """
 
     name: str = "backend"
@@ -168,3 +176,6 @@ class BackendBase:
 
     def pop_exchanges(self) -> list[dict[str, Any]]:
         return []
+
+    def support(self, scene: Scene, instruction: str) -> np.ndarray | None:
+        return None

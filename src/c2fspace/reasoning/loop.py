@@ -328,13 +328,35 @@ class CoarseReasoner:
         trace["status"], trace["warnings"] = coarse_status(trace)
         if exchanges:
             trace["exchanges"] = exchanges
+        support = self._support(scene, instruction)
+        trace["support_area"] = None if support is None else int(support.sum())
         region = CoarseRegion(
-            ellipses=ellipses, mask=mask, trace=trace, analysis=analysis, visual_prompts=images
+            ellipses=ellipses,
+            mask=mask,
+            trace=trace,
+            analysis=analysis,
+            visual_prompts=images,
+            support=support,
         )
         return LoopResult(region=region, visual_prompts=images)
 
     def _pop_exchanges(self) -> list[dict[str, Any]]:
         return list(self.backend.pop_exchanges())
+
+    def _support(self, scene: Scene, instruction: str) -> np.ndarray | None:
+        """The backend's own pixel-exact region (bool (H, W)), or ``None`` when it has
+        none, gave one of another shape, or one with no pixel."""
+        support = self.backend.support(scene, instruction)
+        if support is None:
+            return None
+        support = np.asarray(support)
+        if support.shape != scene.shape:
+            raise ReasoningError(
+                f"backend {self.name} gave a support of shape {support.shape}, "
+                f"the image is {scene.shape} (H, W)"
+            )
+        support = support.astype(bool)
+        return support if support.any() else None
 
 
 def save_visual_prompts(images: dict[str, np.ndarray], directory: str | os.PathLike) -> list[Path]:

@@ -5,8 +5,10 @@ instruction and resolves its references in the scene; ``propose`` solves the
 query for ellipses, and from round 1 reads the validators' feedback — a
 physical failure widens the clearance from objects, a semantic one shrinks the
 region toward the best-scoring part of the field; ``validate_physical`` and
-``validate_semantic`` check a region against the query. It never imports from
-``c2fspace.bench``.
+``validate_semantic`` check a region against the query; ``support`` gives the
+field's best part itself (pixel-exact, where the ellipses only approximate it),
+which the Grounder fits the moved object's footprint into first. It never
+imports from ``c2fspace.bench``.
 """
 
 from __future__ import annotations
@@ -29,7 +31,13 @@ from c2fspace.reasoning.backend import (
     Verdict,
 )
 from c2fspace.reasoning.symbolic.parser import parse_instruction
-from c2fspace.reasoning.symbolic.solver import Grounding, SolverConfig, ground_query, solve
+from c2fspace.reasoning.symbolic.solver import (
+    Grounding,
+    SolverConfig,
+    best_region,
+    ground_query,
+    solve,
+)
 from c2fspace.reasoning.symbolic.validators import check_physical, check_semantic
 
 __all__ = ["SymbolicBackend", "SymbolicConfig", "analyse_query"]
@@ -143,6 +151,19 @@ class SymbolicBackend(BackendBase):
         c = check_semantic(g, request.mask)
         self._tick(t0)
         return Verdict(c.passed, c.reasoning)
+
+    def support(self, scene: Scene, instruction: str) -> np.ndarray | None:
+        """bool (H, W): the best part of the query's field on the space the object may
+        use, at the round-0 knobs (``tau``, ``margin``): the region as the reasoner reads
+        it, before ellipses approximate it."""
+        t0 = time.perf_counter()
+        g = self.ground(scene, instruction)
+        cfg = self.config
+        _, part, _, _ = best_region(
+            g, SolverConfig(tau=cfg.tau, margin=cfg.margin, max_ellipses=cfg.max_ellipses)
+        )
+        self._seconds += time.perf_counter() - t0
+        return part
 
     def usage(self) -> dict[str, Any]:
         return {

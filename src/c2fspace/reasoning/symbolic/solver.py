@@ -60,6 +60,7 @@ __all__ = [
     "DIRECTIONS",
     "SolverConfig",
     "solve",
+    "best_region",
     "score_field",
     "check_intersection",
     "CLAUSE_SUPPORT",
@@ -166,6 +167,43 @@ def solve(
     """
     cfg = config or SolverConfig()
     h, w = g.scene.shape
+    s, part, allowed, notes = best_region(g, cfg, avoid)
+    # ellipses may spill into the clearance, not onto objects
+    blocked = ~allowed_space(g, -EXTENTS.clearance)
+    for c in g.query.clauses:  # a container's own walls may be overlapped, not beyond
+        if c.relation == "inside":
+            holder = np.zeros((h, w), dtype=bool)
+            for ref in c.anchors:
+                for o in g.of(ref).objects:
+                    blocked &= ~o.mask
+                    holder |= o.mask | container_interior(o)
+            if holder.any():
+                blocked |= ~holder
+    if avoid is not None:
+        blocked |= avoid
+    ellipses = fit_ellipses(part, cfg.max_ellipses, cfg.min_iou, blocked)
+    ellipses = shrink_off(ellipses, blocked, (h, w))
+    ellipses = peak_first(tune_scales(ellipses, part, blocked), s)
+    return Solution(ellipses, s, part, allowed, notes)
+
+
+def best_region(
+    g: Grounding, config: SolverConfig | None = None, avoid: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """The query's field on the space the object may use, and its best part.
+
+    Returns:
+        ``(score, part, allowed, notes)``: float32 (H, W) the field times the allowed
+        space (the field alone when no allowed pixel scores), bool (H, W) its best
+        part (``score >= tau * max``, slivers removed), bool (H, W) the allowed
+        space (:func:`allowed_space` at ``config.margin``, less ``avoid``), and a
+        line for each fallback taken.
+
+    Raises:
+        ReasoningError: no pixel of the image satisfies the query.
+    """
+    cfg = config or SolverConfig()
+    h, w = g.scene.shape
     fld = score_field(g)
     allowed = allowed_space(g, cfg.margin)
     if avoid is not None:
@@ -184,23 +222,7 @@ def solve(
             "the relation may point outside the image"
         )
     part = placeable(best_part(s, cfg.tau), EXTENTS.room * _scale(g))
-    # ellipses may spill into the clearance, not onto objects
-    blocked = ~allowed_space(g, -EXTENTS.clearance)
-    for c in g.query.clauses:  # a container's own walls may be overlapped, not beyond
-        if c.relation == "inside":
-            holder = np.zeros((h, w), dtype=bool)
-            for ref in c.anchors:
-                for o in g.of(ref).objects:
-                    blocked &= ~o.mask
-                    holder |= o.mask | container_interior(o)
-            if holder.any():
-                blocked |= ~holder
-    if avoid is not None:
-        blocked |= avoid
-    ellipses = fit_ellipses(part, cfg.max_ellipses, cfg.min_iou, blocked)
-    ellipses = shrink_off(ellipses, blocked, (h, w))
-    ellipses = peak_first(tune_scales(ellipses, part, blocked), s)
-    return Solution(ellipses, s, part, allowed, notes)
+    return s, part, allowed, notes
 
 
 # ----------------------------------------------------------------------------- fields
@@ -333,11 +355,8 @@ def _relation_field(rel: str, obj: SceneObject, g: Grounding, clause: Clause) ->
     if rel == "near":
         d = distance_to(obj.mask)
         reach = _clip(ex.near[0] * _size(obj), ex.near[1] * k, ex.near[2] * k)
-        if g.target is not None:
-            # the moved object is known: its centre keeps half its size (and the gap)
-            # from X, so that "close to X" never lands where it would overlap X
-            lo = 0.5 * _size(g.target) + ex.gap * k
-            return _region(d, lo, max(reach, lo + 0.5 * reach), g)
+        # the pixels the moved object's footprint may cover, whether or not it is known:
+        # the placement (core.placement) keeps the whole footprint inside, so off X
         return _region(d, -np.inf, reach, g)
     if rel == "far":
         return _far_field([obj], g)
