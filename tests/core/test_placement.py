@@ -121,3 +121,16 @@ def test_placed_footprint_follows_point_and_yaw():
     assert xs.max() - xs.min() == 20 and ys.max() - ys.min() == 4
     ys, xs = np.nonzero(up)
     assert ys.max() - ys.min() == 20 and xs.max() - xs.min() == 4
+
+
+def test_the_slack_is_the_room_the_best_pose_leaves():
+    from c2fspace.core.placement import footprint_slack
+
+    allowed = _box(10, 10, 30, 30)  # 20 x 20 px
+    assert footprint_slack(_box(0, 0, 10, 10), allowed) == 5.0  # 5 px on every side
+    assert footprint_slack(_box(0, 0, 20, 20), allowed) == 0.0  # fits only touching
+    assert footprint_slack(_box(0, 0, 30, 8), allowed) is None  # fits nowhere, turned or not
+    # a long footprint has room only when turned: the slack is the turned pose's
+    tall = _box(60, 10, 76, 90)  # 16 wide, 80 tall
+    assert footprint_slack(_box(0, 0, 40, 8), tall) == 4.0
+    assert footprint_slack(_box(0, 0, 10, 10), np.zeros((H, W), bool)) is None

@@ -42,6 +42,7 @@ __all__ = [
     "place_footprint",
     "placed_footprint",
     "footprint_fit",
+    "footprint_slack",
     "supporting_objects",
     "obstacle_mask",
     "object_footprint",
@@ -426,6 +427,79 @@ def _peak_component(core: np.ndarray, prob: np.ndarray) -> np.ndarray:
     return labels == labels[peak]
 
 
+class _ClearanceSearch:
+    """Where the rotated footprints fit in ``free`` (bool (H, W)) keeping a clearance.
+
+    ``fits(i, d)`` is bool (H, W): the centres at which the footprint rotated by
+    ``angles[i]`` has no pixel within ``d`` px of the edge of ``free`` (the image border
+    is an edge; ``d = 0``: it lies wholly inside); ``deepest(cap)`` lists, per angle that
+    fits at all, the largest whole clearance up to ``cap`` at which it still does.
+    """
+
+    def __init__(self, free: np.ndarray, fp: np.ndarray, angles: Sequence[float]) -> None:
+        import cv2
+
+        # distance of each free pixel to the nearest non-free pixel or the image border
+        padded = np.pad(free.astype(np.uint8), 1)
+        self.dist = cv2.distanceTransform(padded, cv2.DIST_L2, 5)[1:-1, 1:-1]
+        self.kernels = [rotated_footprint(fp, theta).astype(np.float32) for theta in angles]
+        self._cache: dict[tuple[int, float], np.ndarray] = {}
+
+    @staticmethod
+    def correlate(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+        import cv2
+
+        return cv2.filter2D(image, cv2.CV_32F, kernel, borderType=cv2.BORDER_CONSTANT)
+
+    def fits(self, i: int, d: float) -> np.ndarray:
+        if (i, d) not in self._cache:
+            # no footprint pixel at clearance <= d (counts are integers: < 0.5 is zero)
+            near = (self.dist <= d).astype(np.float32)
+            self._cache[(i, d)] = self.correlate(near, self.kernels[i]) < 0.5
+        return self._cache[(i, d)]
+
+    def deepest(self, cap: float) -> list[tuple[float, int]]:
+        cap = float(np.floor(max(cap, 0.0)))
+        n = len(self.kernels)
+        # most regions leave the full clearance somewhere: try it first, one filter per angle
+        found = [(cap, i) for i in range(n) if self.fits(i, cap).any()]
+        if found:
+            return found
+        for i in range(n):
+            if not self.fits(i, 0.0).any():
+                continue
+            lo, hi = 0, int(cap)  # clearance lo fits; find the largest that does
+            while lo < hi:
+                mid = (lo + hi + 1) // 2
+                if self.fits(i, float(mid)).any():
+                    lo = mid
+                else:
+                    hi = mid - 1
+            found.append((float(lo), i))
+        return found
+
+
+def footprint_slack(
+    footprint_mask: np.ndarray,
+    allowed: np.ndarray,
+    angles: Iterable[float] = DEFAULT_ANGLES,
+    cap: float = 64.0,
+) -> float | None:
+    """How much room the best pose leaves: the largest whole clearance (px, at most
+    ``cap``) between the footprint and the edge of ``allowed`` (bool (H, W); the image
+    border is an edge) at which it still fits wholly at some position and rotation;
+    0 when it fits only touching the edge, ``None`` when it fits nowhere.
+
+    A ground truth whose slack is a pixel or two can be hit only by knowing its edges
+    exactly; ``bench run --score placement`` reports success by slack."""
+    allowed = np.asarray(allowed, dtype=bool)
+    if not allowed.any():
+        return None
+    search = _ClearanceSearch(allowed, _check_footprint(footprint_mask), list(angles))
+    found = search.deepest(cap)
+    return max(d for d, _ in found) if found else None
+
+
 def _deepest_pose(
     prob: np.ndarray,
     free: np.ndarray,
@@ -441,40 +515,9 @@ def _deepest_pose(
 
     if not free.any():
         return None
-    # distance of each free pixel to the nearest non-free pixel or the image border
-    padded = np.pad(free.astype(np.uint8), 1)
-    dist = cv2.distanceTransform(padded, cv2.DIST_L2, 5)[1:-1, 1:-1]
-
-    def correlate(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
-        return cv2.filter2D(image, cv2.CV_32F, kernel, borderType=cv2.BORDER_CONSTANT)
-
-    def fitting(kernel: np.ndarray, d: float) -> np.ndarray:
-        # no footprint pixel at clearance <= d (counts are integers: < 0.5 is zero)
-        return correlate((dist <= d).astype(np.float32), kernel) < 0.5
-
-    kernels = [rotated_footprint(fp, theta).astype(np.float32) for theta in angles]
-    cache: dict[tuple[int, float], np.ndarray] = {}
-
-    def fits(i: int, d: float) -> np.ndarray:
-        if (i, d) not in cache:
-            cache[(i, d)] = fitting(kernels[i], d)
-        return cache[(i, d)]
-
-    cap = float(np.floor(max(cap, 0.0)))
-    # most regions leave the full clearance somewhere: try it first, at one filter per angle
-    found = [(cap, i) for i in range(len(angles)) if fits(i, cap).any()]
-    if not found:
-        for i in range(len(angles)):
-            if not fits(i, 0.0).any():
-                continue
-            lo, hi = 0, int(cap)  # clearance lo fits; find the largest that does
-            while lo < hi:
-                mid = (lo + hi + 1) // 2
-                if fits(i, float(mid)).any():
-                    lo = mid
-                else:
-                    hi = mid - 1
-            found.append((float(lo), i))
+    search = _ClearanceSearch(free, fp, angles)
+    kernels, fits, correlate = search.kernels, search.fits, search.correlate
+    found = search.deepest(cap)
     if not found:
         return None
     depth = max(d for d, _ in found)

@@ -79,3 +79,28 @@ def test_score_mode_is_checked_and_kept_apart(tiny_benchmark, tmp_path):
     run(lambda o: Answer(o), tiny_benchmark, tmp_path / "c", progress=False)
     with pytest.raises(DatasetError, match="different run"):
         run(lambda o: Answer(o), tiny_benchmark, tmp_path / "c", progress=False, score="placement")
+
+
+def test_the_ground_truths_slack_is_recorded_and_counted_in_bands(tiny_benchmark, tmp_path):
+    from c2fspace.bench.eval.metrics import placement_by_slack
+
+    _name_moved(tiny_benchmark, {"test-0000": 3, "test-0001": 2})
+    res = run(
+        lambda o: Answer(o), tiny_benchmark, tmp_path / "a", progress=False, score="placement"
+    )
+    recs = _records(res)
+    slack = recs["test-0000"]["placement"]["gt_slack_px"]
+    assert slack is not None and slack >= 1  # a 6 x 6 px block in a 14 x 17 px region
+    assert recs["test-0001"]["placement"]["gt_slack_px"] is None  # the tray fits nowhere
+    bands = {b["band"]: b for b in placement_by_slack(recs.values())}
+    assert bands["none"] == {"band": "none", "n": 1, "success": 0}
+    assert sum(b["n"] for b in bands.values()) == 2  # test-0002 names no moved object
+    made = [
+        {"placement": {"gt_slack_px": s, "success": ok}}
+        for s, ok in [(0.0, False), (1.0, True), (3.0, True), (9.0, True), (9.0, False)]
+    ]
+    assert placement_by_slack(made) == [
+        {"band": "0-1 px", "n": 2, "success": 1},
+        {"band": "2-3 px", "n": 1, "success": 1},
+        {"band": "8+ px", "n": 2, "success": 1},
+    ]

@@ -28,7 +28,9 @@ Exact definitions (also in docs/formats.md#metrics):
   or in (an object covering at least 30 % of the ground truth: the tray of
   "inside the tray"). The placement is the method's own (``Prediction.placement``)
   or, for a method that gives none, the footprint search of
-  :func:`c2fspace.core.placement.place_footprint` on its map and mask. A sample
+  :func:`c2fspace.core.placement.place_footprint` on its map and mask. The
+  ground truth's own slack for the footprint is recorded beside it
+  (``gt_slack_px``, :func:`c2fspace.core.placement.footprint_slack`). A sample
   without a moved object keeps the region success above.
 - **Aggregation**: per category, the success rate (%) is the mean success of
   its samples and IoU the mean IoU; **Total** is the mean of the three category
@@ -50,6 +52,7 @@ from c2fspace.core.errors import GeometryError
 from c2fspace.core.masks import check_mask, check_probability, iou, otsu_mask
 from c2fspace.core.placement import (
     footprint_fit,
+    footprint_slack,
     object_footprint,
     obstacle_mask,
     place_footprint,
@@ -65,6 +68,8 @@ __all__ = [
     "point_in_mask",
     "evaluate",
     "evaluate_placement",
+    "SLACK_BANDS",
+    "placement_by_slack",
     "category_table",
     "mean_std_over_repeats",
 ]
@@ -173,11 +178,17 @@ def evaluate_placement(
 
     Returns:
         ``{"success", "source" ("method" | "harness" | None), "point", "yaw",
-        "inside_share" (footprint share inside the ground truth), "on_objects_px"}``.
+        "inside_share" (footprint share inside the ground truth), "on_objects_px",
+        "gt_slack_px"}``; ``gt_slack_px`` is the room the ground truth itself leaves
+        (:func:`~c2fspace.core.placement.footprint_slack` of the footprint in the ground
+        truth off the other objects: 0 when the footprint fits it only touching its
+        edge, ``None`` when it fits nowhere).
     """
     g = check_mask(gt, scene.shape, "ground-truth mask")
     moved = scene.object_by_id(moved_id)
     fp = object_footprint(moved)
+    gt_obstacles = obstacle_mask(g, scene.objects, moved)
+    slack = footprint_slack(fp, g & ~gt_obstacles)
     source = "method" if placement is not None else None
     if placement is None and probability is not None:
         p = check_probability(probability, "probability map")
@@ -194,10 +205,11 @@ def evaluate_placement(
             "yaw": None,
             "inside_share": 0.0,
             "on_objects_px": None,
+            "gt_slack_px": slack,
         }
     inside_share, inside = footprint_fit(fp, placement.point, placement.yaw, g)
     placed = placed_footprint(fp, placement, scene.shape)
-    on_objects = int((placed & obstacle_mask(g, scene.objects, moved)).sum())
+    on_objects = int((placed & gt_obstacles).sum())
     return {
         "success": bool(inside and on_objects == 0),
         "source": source,
@@ -205,7 +217,44 @@ def evaluate_placement(
         "yaw": float(placement.yaw),
         "inside_share": float(inside_share),
         "on_objects_px": on_objects,
+        "gt_slack_px": slack,
     }
+
+
+#: Bands of ``gt_slack_px`` (lower bounds, px) in which :func:`placement_by_slack` counts.
+SLACK_BANDS: tuple[int, ...] = (0, 2, 4, 8)
+
+
+def placement_by_slack(
+    records: Iterable[Mapping[str, Any]], bands: Sequence[int] = SLACK_BANDS
+) -> list[dict[str, Any]]:
+    """Placement successes per band of the ground truth's slack (``gt_slack_px``).
+
+    ``records`` are per-sample records of ``--score placement`` runs; those without a
+    ``placement`` (no moved object, or a failed sample) are skipped, and a sample whose
+    ground truth fits the footprint nowhere goes in a ``"none"`` band. Returns one
+    ``{"band" ("0-1 px", ..., "8+ px", "none"), "n", "success"}`` per non-empty band,
+    in order.
+    """
+    edges = sorted(int(b) for b in bands)
+    names = [
+        f"{lo}-{hi - 1} px" if hi - 1 > lo else f"{lo} px"
+        for lo, hi in zip(edges, edges[1:], strict=False)
+    ] + [f"{edges[-1]}+ px"]
+    counts = {name: [0, 0] for name in [*names, "none"]}
+    for rec in records:
+        placed = rec.get("placement")
+        if not isinstance(placed, Mapping):
+            continue
+        slack = placed.get("gt_slack_px")
+        if slack is None:
+            name = "none"
+        else:
+            k = max((i for i, lo in enumerate(edges) if slack >= lo), default=0)
+            name = names[k]
+        counts[name][0] += 1
+        counts[name][1] += int(bool(placed.get("success")))
+    return [{"band": k, "n": n, "success": ok} for k, (n, ok) in counts.items() if n]
 
 
 def category_table(

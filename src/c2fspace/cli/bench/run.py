@@ -120,6 +120,8 @@ def bench_run(
             f"records in {result.directory}"
         )
     print_table([result.summary])
+    if score == "placement":
+        echo_slack_bands(result.repeats)
     if failed:
         typer.echo(
             f"{failed} of {n} sample run(s) failed (counted as misses); first error: {first}; "
@@ -127,6 +129,19 @@ def bench_run(
             err=True,
         )
     typer.echo(f"results: {result.directory}")
+
+
+def echo_slack_bands(repeat_docs: list[dict]) -> None:
+    """One line: placement successes by how much room the ground truth leaves."""
+    from c2fspace.bench.eval.metrics import placement_by_slack
+
+    bands = placement_by_slack(rec for doc in repeat_docs for rec in doc.get("samples", []))
+    if bands:
+        parts = ", ".join(
+            f"{b['band']}: {b['success']}/{b['n']} ({100 * b['success'] / b['n']:.0f} %)"
+            for b in bands
+        )
+        typer.echo(f"placement success by the ground truth's slack for the footprint: {parts}")
 
 
 def first_error(repeat_docs: list[dict]) -> str | None:
