@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -198,3 +200,49 @@ def test_reference_features_match_a_loop(tiny):
     empty = object_layout(index, np.zeros((h, w), dtype=bool))
     np.testing.assert_array_equal(reference_features(index, empty, smoothed), zeros)
     np.testing.assert_array_equal(reference_features(index, layout, 0 * smoothed), zeros)
+
+
+@pytest.mark.parametrize("shape", [(120, 160), (60, 80)])
+def test_coarse_maps_in_the_cap_box_equal_the_whole_image_maps_bit_for_bit(shape):
+    """The radius is computed only where it can be <= RADIUS_CAP; the smoothed map and the
+    capped radius the features read must equal those of every pixel's radius."""
+    from c2fspace.refinement.features import RADIUS_CAP
+
+    full = (120, 160)
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        ellipses = [
+            Ellipse.normalised(
+                rng.uniform(-30, 190),
+                rng.uniform(-30, 150),
+                rng.uniform(3, 60),
+                rng.uniform(2, 40),
+                rng.uniform(0, 180),
+            )
+            for _ in range(int(rng.integers(1, 4)))
+        ]
+        coarse = CoarseRegion(ellipses, np.ones(full, dtype=bool))
+        smoothed, radius = coarse_maps(coarse, shape=shape)
+        h, w = shape
+        xs = (np.arange(w) + 0.5) * (full[1] / w) - 0.5
+        ys = (np.arange(h) + 0.5) * (full[0] / h) - 0.5
+        every = []
+        for e in ellipses:
+            if shape == full:
+                every.append(elliptical_radius(e, full))
+                continue
+            c, s = math.cos(math.radians(e.angle)), math.sin(math.radians(e.angle))
+            dx = (xs - e.cx).astype(np.float32)[None, :]  # the working grid's old formula
+            dy = (ys - e.cy).astype(np.float32)[:, None]
+            u = dx * c + dy * s
+            v = -dx * s + dy * c
+            every.append(np.sqrt((u / e.a) ** 2 + (v / e.b) ** 2).astype(np.float32))
+        slow = np.minimum.reduce(every)
+        near = slow <= RADIUS_CAP
+        np.testing.assert_array_equal(radius[near], slow[near])
+        assert (radius[~near] > RADIUS_CAP).all()
+        np.testing.assert_array_equal(
+            np.minimum(radius, RADIUS_CAP), np.minimum(slow, RADIUS_CAP).astype(np.float32)
+        )
+        expected = np.where(slow <= 1.0, 1.0 - 0.95 * slow, 0.0).astype(np.float32)
+        np.testing.assert_array_equal(smoothed, expected)

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from c2fspace.core.errors import RefinementError
-from c2fspace.core.geometry import Ellipse, elliptical_radius
+from c2fspace.core.geometry import Ellipse
 from c2fspace.core.region import CoarseRegion
 from c2fspace.refinement.superpixels import SuperpixelIndex
 
@@ -84,29 +84,73 @@ def coarse_maps(
     """The centre-distance smoothed map and the nearest-ellipse radius, float32 (h, w) each.
 
     ``radius`` is the smallest normalised elliptical radius over the ellipses
-    (1 on a boundary). The smoothed map equals ``coarse.smoothed(floor)``: the
-    union's maximum of ``1 - (1 - floor) * r`` is reached at the smallest ``r``.
-    ``shape`` is the working resolution (h, w) (default: the coarse region's own
-    (H, W)); the maps are then sampled at the working pixels' centres mapped into
-    the image, ``X = (x + 0.5) * W / w - 0.5`` (the centres area averaging uses).
+    (1 on a boundary) where it is at most :data:`RADIUS_CAP`, and ``inf`` beyond
+    (the features cap it there, so it is only computed inside each ellipse's
+    box scaled by the cap: the same values, in a fraction of the pixels). The
+    smoothed map equals ``coarse.smoothed(floor)``: the union's maximum of
+    ``1 - (1 - floor) * r`` is reached at the smallest ``r``. ``shape`` is the
+    working resolution (h, w) (default: the coarse region's own (H, W)); the maps
+    are then sampled at the working pixels' centres mapped into the image,
+    ``X = (x + 0.5) * W / w - 0.5`` (the centres area averaging uses).
     """
     full = coarse.shape
     shape = full if shape is None else (int(shape[0]), int(shape[1]))
-    radius = None
+    radius = np.full(shape, np.inf, dtype=np.float32)
     for e in coarse.ellipses:
-        r = elliptical_radius(e, full) if shape == full else _radius_at(e, full, shape)
-        radius = r if radius is None else np.minimum(radius, r, out=radius)
-    smoothed = np.where(radius <= 1.0, 1.0 - (1.0 - floor) * radius, 0.0).astype(np.float32)
+        box = _cap_box(e, full, shape, RADIUS_CAP)
+        if box is None:
+            continue
+        rows, cols = box
+        r = _radius_in(e, full, shape, rows, cols)
+        np.minimum(radius[rows, cols], r, out=radius[rows, cols])
+    smoothed = np.zeros(shape, dtype=np.float32)
+    inside = radius <= 1.0
+    smoothed[inside] = (1.0 - (1.0 - floor) * radius[inside]).astype(np.float32)
     return smoothed, radius
 
 
-def _radius_at(ellipse: Ellipse, full: tuple[int, int], shape: tuple[int, int]) -> np.ndarray:
-    """:func:`elliptical_radius` of the (H, W) image ``full`` sampled on an (h, w) grid."""
+def _cap_box(
+    ellipse: Ellipse, full: tuple[int, int], shape: tuple[int, int], k: float
+) -> tuple[slice, slice] | None:
+    """The rows and columns of the (h, w) grid ``shape`` that can hold a radius up to
+    ``k`` of ``ellipse`` (in the (H, W) image ``full``), with a pixel to spare; ``None``
+    when the box misses the grid."""
     (big_h, big_w), (h, w) = full, shape
     theta = math.radians(ellipse.angle)
     c, s = math.cos(theta), math.sin(theta)
-    xs = ((np.arange(w) + 0.5) * (big_w / w) - 0.5 - ellipse.cx).astype(np.float32)
-    ys = ((np.arange(h) + 0.5) * (big_h / h) - 0.5 - ellipse.cy).astype(np.float32)
+    half_x = k * math.hypot(ellipse.a * c, ellipse.b * s)
+    half_y = k * math.hypot(ellipse.a * s, ellipse.b * c)
+
+    def span(centre: float, half: float, n: int, big_n: int) -> slice:
+        # image coordinate X of working index x: (x + 0.5) * big_n / n - 0.5
+        lo = (centre - half + 0.5) * n / big_n - 0.5
+        hi = (centre + half + 0.5) * n / big_n - 0.5
+        return slice(max(0, math.floor(lo) - 1), min(n, math.ceil(hi) + 2))
+
+    cols = span(ellipse.cx, half_x, w, big_w)
+    rows = span(ellipse.cy, half_y, h, big_h)
+    if cols.start >= cols.stop or rows.start >= rows.stop:
+        return None
+    return rows, cols
+
+
+def _radius_in(
+    ellipse: Ellipse, full: tuple[int, int], shape: tuple[int, int], rows: slice, cols: slice
+) -> np.ndarray:
+    """The elliptical radius on ``[rows, cols]`` of the (h, w) grid: bit for bit that
+    part of :func:`elliptical_radius` (at ``shape == full``) or of the working grid's
+    samples of it."""
+    theta = math.radians(ellipse.angle)
+    c, s = math.cos(theta), math.sin(theta)
+    if shape == full:  # as elliptical_radius computes it
+        xs = np.arange(cols.start, cols.stop, dtype=np.float32) - np.float32(ellipse.cx)
+        ys = np.arange(rows.start, rows.stop, dtype=np.float32) - np.float32(ellipse.cy)
+    else:
+        (big_h, big_w), (h, w) = full, shape
+        x = np.arange(cols.start, cols.stop)
+        y = np.arange(rows.start, rows.stop)
+        xs = ((x + 0.5) * (big_w / w) - 0.5 - ellipse.cx).astype(np.float32)
+        ys = ((y + 0.5) * (big_h / h) - 0.5 - ellipse.cy).astype(np.float32)
     u = xs[None, :] * c + ys[:, None] * s
     v = -xs[None, :] * s + ys[:, None] * c
     return np.sqrt((u / ellipse.a) ** 2 + (v / ellipse.b) ** 2).astype(np.float32)
