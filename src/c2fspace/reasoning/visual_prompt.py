@@ -15,7 +15,6 @@ composited over the image with numpy, so the same inputs give the same bytes.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import threading
 from collections.abc import Iterable
@@ -24,6 +23,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from c2fspace.core.digest import array_digest
 from c2fspace.core.errors import GeometryError
 from c2fspace.core.geometry import Ellipse, rasterise_ellipses
 
@@ -398,12 +398,9 @@ def render_picture(
 
 
 def image_digest(image: np.ndarray) -> str:
-    """A short content hash of an image array (shape, dtype and bytes)."""
-    arr = np.ascontiguousarray(image)
-    h = hashlib.sha256()
-    h.update(f"{arr.shape}|{arr.dtype}".encode())
-    h.update(memoryview(arr).cast("B"))
-    return h.hexdigest()[:16]
+    """A short content hash of an image array: the first 16 hex digits of the SHA-256
+    of its shape, dtype and bytes (:func:`c2fspace.core.digest.array_digest`)."""
+    return array_digest(image)[:16]
 
 
 # ----------------------------------------------------------------------------- helpers

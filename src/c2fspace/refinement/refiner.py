@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from c2fspace.core.digest import array_digest
 from c2fspace.core.errors import C2FSpaceError, RefinementError
 from c2fspace.core.masks import otsu_mask, otsu_select
 from c2fspace.core.region import CoarseRegion, Region
@@ -413,9 +414,8 @@ class Refiner:
         ``object_mask`` (bool (H, W), the objects' joint mask) also caches its
         node features when the weights use them.
         """
+        key = array_digest(image)  # shape, dtype and bytes; cheap again for the same array
         image = np.ascontiguousarray(image)
-        key = hashlib.blake2b(memoryview(image).cast("B"), digest_size=16).hexdigest()
-        key += str(image.shape)
         # thread-safe: worker threads grounding instructions on one image wait for
         # the first one's superpixels instead of computing their own
         while True:

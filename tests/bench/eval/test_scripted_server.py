@@ -78,3 +78,45 @@ def test_the_server_process_serves_and_reports_its_requests():
         CoarseReasoner(VLMBackend(client=client)).reason(scene, "put it near the object")
         schemas = [r.schema for r in server.requests()]
     assert schemas[:2] == ["instruction_analysis", "region_proposal"]
+
+
+def test_both_validators_of_a_round_share_one_drawn_picture():
+    """The physical and semantic validators run at once in two threads on the same
+    request: its picture is drawn once (the second waits for it), a new round's anew."""
+    import threading
+    import time
+
+    import numpy as np
+
+    from c2fspace.reasoning.backend import ValidationRequest
+
+    backend = VLMBackend(client=VLMClient(model="scripted-vlm", base_url="http://x", api_key="k"))
+    drawn = []
+
+    def picture(image, region, use_grid):
+        drawn.append(region)
+        time.sleep(0.1)  # long enough for the other validator to arrive meanwhile
+        return ("picture", len(drawn))
+
+    backend.picture = picture
+
+    def request() -> ValidationRequest:
+        mask = np.zeros((8, 8), dtype=bool)
+        return ValidationRequest(
+            scene=synthetic_scene(2, shape=(8, 8)), instruction="x", analysis=None,
+            ellipses=[], mask=mask, visual_prompt=np.zeros((8, 8, 3), np.uint8), overlap=mask,
+        )  # fmt: skip
+
+    one = request()
+    got = []
+    threads = [
+        threading.Thread(target=lambda: got.append(backend._validation_picture(one)))
+        for _ in range(2)
+    ]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert got == [("picture", 1), ("picture", 1)] and len(drawn) == 1
+    assert backend._validation_picture(request()) == ("picture", 2)  # the next round's
+    assert len(drawn) == 2

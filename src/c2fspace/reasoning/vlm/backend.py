@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import threading
 import time
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -154,6 +155,9 @@ class VLMBackend(BackendBase):
         self.forms = self.profile.native_forms
         self.name = f"vlm:{self.client.model}"
         self._local = threading.local()
+        # the picture of each validation request, drawn once for both validators
+        self._shared: dict[int, tuple[weakref.ref, threading.Event, list[Picture]]] = {}
+        self._shared_lock = threading.Lock()
 
     # ------------------------------------------------------------------ protocol
 
@@ -210,7 +214,7 @@ class VLMBackend(BackendBase):
     def validate_physical(self, request: ValidationRequest) -> Verdict:
         if not np.asarray(request.overlap).any():
             return Verdict(True, "the region touches no object", queried=False)
-        pic = self.picture(request.scene.image, request.mask, request.use_grid)
+        pic = self._validation_picture(request)
         prompt = render(
             self._validator_template("validate_physical"),
             **self._common(request.scene, request.instruction, request.use_grid, pic),
@@ -221,7 +225,7 @@ class VLMBackend(BackendBase):
     def validate_semantic(self, request: ValidationRequest) -> Verdict:
         segments = request.analysis.segments or (request.instruction,)
         objects = ", ".join(request.analysis.object_phrases) or "the objects it names"
-        pic = self.picture(request.scene.image, request.mask, request.use_grid)
+        pic = self._validation_picture(request)
         prompt = render(
             self._validator_template("validate_semantic"),
             **self._common(request.scene, request.instruction, request.use_grid, pic),
@@ -246,6 +250,31 @@ class VLMBackend(BackendBase):
                 self.profile.server_size(layout.prompt_width, layout.prompt_height)
             )
         return Picture(vp, layout, frame)
+
+    def _validation_picture(self, request: ValidationRequest) -> Picture:
+        """:meth:`picture` of a validation request, drawn once for both validators of its
+        round (they run at once in two threads: the second waits for the first's)."""
+        key = id(request)
+        with self._shared_lock:
+            for k in [k for k, (ref, _, _) in self._shared.items() if ref() is None]:
+                del self._shared[k]  # requests of finished rounds
+            entry = self._shared.get(key)
+            mine = entry is None or entry[0]() is not request
+            if mine:
+                entry = (weakref.ref(request), threading.Event(), [])
+                self._shared[key] = entry
+        _, ready, box = entry
+        if not mine:
+            ready.wait()
+            if box:
+                return box[0]
+            # the first drawing failed: draw here, and raise its error if it recurs
+        try:
+            pic = self.picture(request.scene.image, request.mask, request.use_grid)
+            box.append(pic)
+            return pic
+        finally:
+            ready.set()
 
     def pop_pictures(self) -> dict[str, np.ndarray]:
         """The pictures this thread sent for the current instruction, by exchange name

@@ -108,13 +108,13 @@ _ENCODED_SIZE = 32
 
 def encoded(image: np.ndarray) -> EncodedImage:
     """:func:`encode_image` of a uint8 (H, W, 3) picture and its data URL, kept for the
-    last few pictures by content (SHA-256, ~50x cheaper than encoding), so a picture
-    sent to both validators, to the next round's proposer and recorded in the trace
-    is encoded once."""
-    import hashlib
+    last few pictures by content (:func:`~c2fspace.core.digest.array_digest`, its
+    shape, dtype and bytes), so a picture sent to both validators, to the next round's
+    proposer and recorded in the trace is encoded once."""
+    from c2fspace.core.digest import array_digest
 
     arr = np.ascontiguousarray(image)
-    key = hashlib.sha256(memoryview(arr).cast("B")).hexdigest() + str(arr.shape) + str(arr.dtype)
+    key = array_digest(image)
     with _ENCODED_LOCK:
         hit = _ENCODED.get(key)
         if hit is not None:
