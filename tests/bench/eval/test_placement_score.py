@@ -104,3 +104,14 @@ def test_the_ground_truths_slack_is_recorded_and_counted_in_bands(tiny_benchmark
         {"band": "2-3 px", "n": 1, "success": 1},
         {"band": "8+ px", "n": 2, "success": 1},
     ]
+
+
+def test_bench_run_prints_the_success_by_slack_or_says_nothing_was_placed(capsys):
+    from c2fspace.cli.bench.run import echo_slack_bands
+
+    placed = [{"placement": {"gt_slack_px": 5.0, "success": True}}, {"id": "no moved object"}]
+    echo_slack_bands([{"samples": placed}])
+    out = capsys.readouterr()
+    assert "slack for the footprint: 4-7 px: 1/1 (100 %)" in out.out
+    echo_slack_bands([{"samples": [{"id": "no moved object"}]}])
+    assert "no scored sample names a moved object" in capsys.readouterr().err

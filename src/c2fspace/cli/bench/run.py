@@ -142,6 +142,12 @@ def echo_slack_bands(repeat_docs: list[dict]) -> None:
             for b in bands
         )
         typer.echo(f"placement success by the ground truth's slack for the footprint: {parts}")
+    else:
+        typer.echo(
+            "no scored sample names a moved object (moved_object in samples.jsonl): "
+            "every sample kept the region score",
+            err=True,
+        )
 
 
 def first_error(repeat_docs: list[dict]) -> str | None:
