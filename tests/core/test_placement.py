@@ -134,3 +134,15 @@ def test_the_slack_is_the_room_the_best_pose_leaves():
     tall = _box(60, 10, 76, 90)  # 16 wide, 80 tall
     assert footprint_slack(_box(0, 0, 40, 8), tall) == 4.0
     assert footprint_slack(_box(0, 0, 10, 10), np.zeros((H, W), bool)) is None
+
+
+def test_a_footprint_that_fits_nowhere_is_still_put_in_the_region():
+    """A small region hemmed in by an object: every pose inside is penalised, and a far
+    corner off every object would score better; the point must stay in the region."""
+    region = _region(_box(60, 40, 70, 50))  # 10 x 10 px
+    ring = _box(50, 30, 80, 60) & ~_box(60, 40, 70, 50)  # an object all around it
+    footprint = _box(0, 0, 24, 24)  # larger than the region
+    pl = place_footprint(region, footprint, obstacles=ring)
+    assert pl is not None and not pl.fits
+    x, y = pl.point
+    assert region.mask[int(round(y)), int(round(x))]

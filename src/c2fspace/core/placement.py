@@ -121,8 +121,11 @@ def placement_pose(
         mean(P under footprint) - outside_penalty * fraction outside the region
                                  - obstacle_penalty * fraction on obstacles
 
-    where pixels beyond the image count as outside. The best (position, angle) wins;
-    ties go to the first angle.
+    where pixels beyond the image count as outside. Only positions inside the
+    region's mask are candidates (when it has any pixel): a footprint that fits
+    nowhere is still put where the region is, not where it merely avoids penalties
+    (a far corner, off every obstacle, would otherwise outscore a small region
+    hemmed in by objects). The best (position, angle) wins; ties go to the first angle.
 
     Args:
         region: a :class:`Region` (its ``probability`` and ``mask`` are used), or a
@@ -158,6 +161,7 @@ def placement_pose(
         return cv2.filter2D(image, cv2.CV_32F, kernel, borderType=cv2.BORDER_CONSTANT)
 
     inside_map = mask.astype(np.float32)
+    candidates = bool(mask.any())
     obstacle_map = None if obstacle_mask is None else obstacle_mask.astype(np.float32)
     best: tuple[float, int, int, float, float] | None = None
     for theta in angles:
@@ -170,6 +174,8 @@ def placement_pose(
         score = mean_p - outside_penalty * (1.0 - inside)
         if obstacle_map is not None:
             score = score - obstacle_penalty * correlate(obstacle_map, kernel) / area
+        if candidates:
+            score = np.where(mask, score, -np.inf)
         idx = int(np.argmax(score))
         y, x = divmod(idx, score.shape[1])
         s = float(score[y, x])
