@@ -146,3 +146,9 @@ def test_a_footprint_that_fits_nowhere_is_still_put_in_the_region():
     assert pl is not None and not pl.fits
     x, y = pl.point
     assert region.mask[int(round(y)), int(round(x))]
+    # explicit centres: the partial pose is centred among them
+    from c2fspace.core.placement import placement_pose
+
+    left = _box(60, 40, 64, 50)
+    pose = placement_pose(region, footprint, obstacle_mask=ring, centres=left)
+    assert left[int(round(pose.y)), int(round(pose.x))]

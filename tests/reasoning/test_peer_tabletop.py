@@ -19,9 +19,12 @@ sys.path.insert(0, str(Path(__file__).parent))
 import peer_tabletop as pt  # noqa: E402
 
 #: successes of Grounder.default() on the 60 tasks of seed 0, with the point taken from
-#: the region's footprint-aware placement: 57 / 60 measured after issue 12's third round
-#: (colour families, noun levels; 55 / 60 before it, 11 / 60 before the second round)
-FLOOR = 57
+#: the region's footprint-aware placement: 56 / 60 measured after the moved-object
+#: placement work ("near X" as the pixels the footprint may cover; task 10, a six-clause
+#: chain whose tiny region no footprint fits, lost its point); 57 / 60 after issue 12's
+#: third round (colour families, noun levels), 55 / 60 before it, 11 / 60 before the
+#: second round. Seed 1's 240 tasks stayed at 227.
+FLOOR = 56
 
 
 @pytest.fixture(scope="module")

@@ -112,6 +112,7 @@ def placement_pose(
     obstacle_mask: np.ndarray | None = None,
     outside_penalty: float = OUTSIDE_PENALTY,
     obstacle_penalty: float = OBSTACLE_PENALTY,
+    centres: np.ndarray | None = None,
 ) -> PlacementPose:
     """Find the pose whose rotated footprint overlaps the region's probability most.
 
@@ -121,11 +122,12 @@ def placement_pose(
         mean(P under footprint) - outside_penalty * fraction outside the region
                                  - obstacle_penalty * fraction on obstacles
 
-    where pixels beyond the image count as outside. Only positions inside the
-    region's mask are candidates (when it has any pixel): a footprint that fits
-    nowhere is still put where the region is, not where it merely avoids penalties
-    (a far corner, off every obstacle, would otherwise outscore a small region
-    hemmed in by objects). The best (position, angle) wins; ties go to the first angle.
+    where pixels beyond the image count as outside. Only positions inside
+    ``centres`` (bool (H, W); default the region's mask) are candidates when it has
+    any pixel: a footprint that fits nowhere is still put where the region is, not
+    where it merely avoids penalties (a far corner, off every obstacle, would
+    otherwise outscore a small region hemmed in by objects). The best (position,
+    angle) wins; ties go to the first angle.
 
     Args:
         region: a :class:`Region` (its ``probability`` and ``mask`` are used), or a
@@ -161,7 +163,10 @@ def placement_pose(
         return cv2.filter2D(image, cv2.CV_32F, kernel, borderType=cv2.BORDER_CONSTANT)
 
     inside_map = mask.astype(np.float32)
-    candidates = bool(mask.any())
+    allowed = mask if centres is None else np.asarray(centres, dtype=bool)
+    if allowed.shape != prob.shape:
+        raise GeometryError(f"centres mask has shape {allowed.shape}, expected {prob.shape}")
+    candidates = bool(allowed.any())
     obstacle_map = None if obstacle_mask is None else obstacle_mask.astype(np.float32)
     best: tuple[float, int, int, float, float] | None = None
     for theta in angles:
@@ -175,7 +180,7 @@ def placement_pose(
         if obstacle_map is not None:
             score = score - obstacle_penalty * correlate(obstacle_map, kernel) / area
         if candidates:
-            score = np.where(mask, score, -np.inf)
+            score = np.where(allowed, score, -np.inf)
         idx = int(np.argmax(score))
         y, x = divmod(idx, score.shape[1])
         s = float(score[y, x])
@@ -373,7 +378,8 @@ def place_footprint(
     edge, up to ``clearance`` px (default :data:`CLEARANCE`), are kept, and the one
     with the highest mean probability over the footprint and ``spread`` px around it
     (default :data:`SPREAD`; both scaled to the image height) wins. When no pose fits
-    wholly, :func:`placement_pose`'s penalised search gives the best partial one.
+    wholly, :func:`placement_pose`'s penalised search gives the best partial one, centred
+    in the first place it was sought (where the support and the free region agree).
     ``fits`` and ``score`` are then measured on the rasterised footprint in the whole
     free region (:func:`footprint_fit`).
 
@@ -407,9 +413,13 @@ def place_footprint(
             pose = _deepest_pose(prob, place, fp, angles, cap, spread)
         if pose is not None:
             break
-    if pose is None:
+    if pose is None:  # it fits nowhere: the best partial pose, centred where it was sought
         pose = placement_pose(
-            Region(probability=prob, mask=mask), footprint_mask, angles, obstacle_mask=obstacles
+            Region(probability=prob, mask=mask),
+            footprint_mask,
+            angles,
+            obstacle_mask=obstacles,
+            centres=places[0] if places[0].any() else mask,
         )
     # radians counter-clockwise on screen, in (-pi, pi]; + 0.0 turns -0.0 into 0.0
     yaw = math.atan2(math.sin(-math.radians(pose.theta)), math.cos(-math.radians(pose.theta))) + 0.0
