@@ -23,7 +23,8 @@ import peer_tabletop as pt  # noqa: E402
 #: placement work ("near X" as the pixels the footprint may cover; task 10, a six-clause
 #: chain whose tiny region no footprint fits, lost its point); 57 / 60 after issue 12's
 #: third round (colour families, noun levels), 55 / 60 before it, 11 / 60 before the
-#: second round. Seed 1's 240 tasks stayed at 227.
+#: second round. Seed 1's 240 tasks went from 227 to 230 (a footprint that fits nowhere is
+#: now placed in its region, not in a far corner).
 FLOOR = 56
 
 
