@@ -106,7 +106,7 @@ class PreparedImage:
     pe: np.ndarray
     seconds: dict[str, float] = field(default_factory=dict)
     _objects: OrderedDict[str, ObjectLayout] = field(default_factory=OrderedDict, repr=False)
-    _encodings: dict[int, tuple[Any, Any]] = field(default_factory=dict, repr=False)
+    _encodings: dict[GPSRefiner, GraphEncoding] = field(default_factory=dict, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @property
@@ -180,19 +180,21 @@ class PreparedImage:
 
     def encoding(self, model: GPSRefiner) -> GraphEncoding:
         """``model``'s :class:`~.model.GraphEncoding` of this image's graph (its PE and
-        edge terms, which no instruction changes), computed on first use per model; call
-        inside ``torch.inference_mode()`` with the model in eval mode."""
+        edge terms, which no instruction changes), computed on first use per model (a
+        module hashes by identity; its weights must not change while this image is
+        cached, as a Refiner's never do); call inside ``torch.inference_mode()`` with
+        the model in eval mode."""
         import torch
 
         with self._lock:
-            hit = self._encodings.get(id(model))
-        if hit is not None and hit[0] is model:
-            return hit[1]
+            hit = self._encodings.get(model)
+        if hit is not None:
+            return hit
         encoding = model.encode_graph(
             torch.from_numpy(self.pe), torch.from_numpy(self.graph.edge_attr)
         )
         with self._lock:
-            self._encodings[id(model)] = (model, encoding)
+            self._encodings[model] = encoding
         return encoding
 
     def object_feats(self, object_mask: np.ndarray | None, smoothed: np.ndarray) -> np.ndarray:
