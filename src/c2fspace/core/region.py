@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -68,6 +69,8 @@ class CoarseRegion:
         analysis: the instruction analysis the loop used.
         visual_prompts: the images the loop sent, by the names its trace gives them
             (``"round0-propose"`` ...), each uint8 (H', W', 3); empty when none were made.
+            The loop's is a read-only mapping that draws a picture when it is read
+            (:class:`~c2fspace.reasoning.prompt_drawing.PromptPictures`).
         support: bool (H, W), the backend's own pixel-exact reading of the region (the
             symbolic reasoner's best part of its field, which the ellipses approximate),
             or ``None`` when the backend answers ellipses only (a VLM). The Grounder
@@ -78,7 +81,7 @@ class CoarseRegion:
     mask: np.ndarray
     trace: dict[str, Any] = field(default_factory=dict)
     analysis: InstructionAnalysis = field(default_factory=InstructionAnalysis)
-    visual_prompts: dict[str, np.ndarray] = field(default_factory=dict)
+    visual_prompts: Mapping[str, np.ndarray] = field(default_factory=dict)
     support: np.ndarray | None = None
 
     def __post_init__(self) -> None:

@@ -23,6 +23,7 @@ import numpy as np
 from c2fspace.core.geometry import Ellipse
 from c2fspace.core.region import InstructionAnalysis
 from c2fspace.core.scene import Scene
+from c2fspace.reasoning.prompt_drawing import PromptField
 
 __all__ = [
     "Verdict",
@@ -60,7 +61,9 @@ class ProposalRequest:
         analysis: the instruction analysis of round 0.
         round: 0 for the first proposal, then 1, 2, ...
         visual_prompt: uint8 (H', W', 3): the image with the grid (round 0), plus the
-            latest region in red from round 1. H', W' include any tick margins.
+            latest region in red from round 1. H', W' include any tick margins. The
+            loop passes a :class:`~c2fspace.reasoning.prompt_drawing.PromptDrawing`,
+            drawn when this field is first read (a VLM backend draws its own).
         previous: the latest proposal (round >= 1), else None.
         feedback: the validators' reasons for rejecting ``previous``.
         use_grid: whether the visual prompt carries the grid (ablation switch).
@@ -70,7 +73,7 @@ class ProposalRequest:
     instruction: str
     analysis: InstructionAnalysis
     round: int
-    visual_prompt: np.ndarray
+    visual_prompt: np.ndarray = PromptField()  # type: ignore[assignment]
     previous: list[Ellipse] | None = None
     feedback: list[str] = field(default_factory=list)
     use_grid: bool = True
@@ -84,7 +87,8 @@ class ValidationRequest:
         scene, instruction, analysis: as in :class:`ProposalRequest`.
         ellipses: the proposal.
         mask: bool (H, W), its union.
-        visual_prompt: uint8 (H', W', 3): image, region in red, grid on top.
+        visual_prompt: uint8 (H', W', 3): image, region in red, grid on top (drawn
+            when first read, as in :class:`ProposalRequest`).
         overlap: bool (H, W), the region's intersection with the joint object mask.
         use_grid: whether the visual prompt carries the grid.
     """
@@ -94,7 +98,7 @@ class ValidationRequest:
     analysis: InstructionAnalysis
     ellipses: list[Ellipse]
     mask: np.ndarray
-    visual_prompt: np.ndarray
+    visual_prompt: np.ndarray = PromptField()  # type: ignore[assignment]
     overlap: np.ndarray
     use_grid: bool = True
 

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -47,8 +48,9 @@ from c2fspace.core.geometry import Ellipse, rasterise_ellipses
 from c2fspace.core.region import CoarseRegion, InstructionAnalysis
 from c2fspace.core.scene import Scene
 from c2fspace.reasoning.backend import ProposalRequest, ReasoningBackend, ValidationRequest, Verdict
+from c2fspace.reasoning.prompt_drawing import PromptDrawing, PromptPictures
 from c2fspace.reasoning.validators import ask_validators
-from c2fspace.reasoning.visual_prompt import grid_layout, image_digest, make_visual_prompt
+from c2fspace.reasoning.visual_prompt import grid_layout
 
 __all__ = [
     "LoopConfig",
@@ -107,7 +109,7 @@ class LoopResult:
     """A coarse region and the visual prompts sent, by name (uint8 (H', W', 3) each)."""
 
     region: CoarseRegion
-    visual_prompts: dict[str, np.ndarray]
+    visual_prompts: PromptPictures
 
 
 class CoarseReasoner:
@@ -176,7 +178,7 @@ class CoarseReasoner:
             )
         analysis_seconds = time.perf_counter() - t0
 
-        images: dict[str, np.ndarray] = {}
+        images: dict[str, PromptDrawing] = {}  # drawn only if someone looks
         rounds: list[dict[str, Any]] = []
         object_mask = scene.obstacle_mask()  # the moved object is no obstacle
         previous: list[Ellipse] | None = None
@@ -190,13 +192,13 @@ class CoarseReasoner:
 
         # the worker thread's exchanges (a validator asked in parallel) merged in order
         collected: list[dict[str, Any]] = []
-        last_validation: np.ndarray | None = None  # round r's picture: round r+1's prompt
+        last_validation: PromptDrawing | None = None  # round r's picture: round r+1's prompt
         for r in range(cfg.max_iterations):
             t_round = time.perf_counter()
             if previous_mask is not None and last_validation is not None:
                 vp = last_validation  # the same drawing: the latest region on the image
             else:
-                vp, _ = make_visual_prompt(scene.image, previous_mask, cfg.use_grid)
+                vp = PromptDrawing(scene.image, previous_mask, cfg.use_grid)
             vp_name = f"round{r}-propose"
             images[vp_name] = vp
             request = ProposalRequest(
@@ -243,7 +245,7 @@ class CoarseReasoner:
                 break
 
             overlap = mask & object_mask
-            vv, _ = make_visual_prompt(scene.image, mask, cfg.use_grid)
+            vv = PromptDrawing(scene.image, mask, cfg.use_grid)
             last_validation = vv
             vv_name = f"round{r}-validate"
             images[vv_name] = vv
@@ -330,15 +332,16 @@ class CoarseReasoner:
             trace["exchanges"] = exchanges
         support = self._support(scene, instruction)
         trace["support_area"] = None if support is None else int(support.sum())
+        pictures = PromptPictures(images)
         region = CoarseRegion(
             ellipses=ellipses,
             mask=mask,
             trace=trace,
             analysis=analysis,
-            visual_prompts=images,
+            visual_prompts=pictures,
             support=support,
         )
-        return LoopResult(region=region, visual_prompts=images)
+        return LoopResult(region=region, visual_prompts=pictures)
 
     def _pop_exchanges(self) -> list[dict[str, Any]]:
         return list(self.backend.pop_exchanges())
@@ -359,7 +362,9 @@ class CoarseReasoner:
         return support if support.any() else None
 
 
-def save_visual_prompts(images: dict[str, np.ndarray], directory: str | os.PathLike) -> list[Path]:
+def save_visual_prompts(
+    images: Mapping[str, np.ndarray], directory: str | os.PathLike
+) -> list[Path]:
     """Write each visual prompt as ``<directory>/<name>.png``; return the paths."""
     from c2fspace.core.scene import save_png
 
@@ -480,12 +485,10 @@ def _verdict_dict(v: Verdict) -> dict[str, Any]:
     return {"passed": v.passed, "reasoning": v.reasoning, "queried": v.queried}
 
 
-def _image_info(name: str, image: np.ndarray) -> dict[str, Any]:
-    return {
-        "name": f"{name}.png",
-        "sha256": image_digest(image),
-        "shape": [int(s) for s in image.shape],
-    }
+def _image_info(name: str, image: PromptDrawing) -> dict[str, Any]:
+    """The trace's entry for a loop picture: its file name and shape (known without
+    drawing it; a VLM exchange records the digest of the picture it sent)."""
+    return {"name": f"{name}.png", "shape": [int(s) for s in image.shape]}
 
 
 def _usage(backend: ReasoningBackend) -> dict[str, Any]:

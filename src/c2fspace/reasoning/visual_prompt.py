@@ -232,6 +232,16 @@ def draw_grid(image: np.ndarray, layout: GridLayout | None = None) -> tuple[np.n
     return out, layout
 
 
+@lru_cache(maxsize=1)
+def _tint_table() -> np.ndarray:
+    """uint8 (256, 1, 3): each channel value under the region's tint (an OpenCV LUT),
+    ``rint(v * (1 - REGION_FILL_ALPHA) + REGION_RGB * REGION_FILL_ALPHA)`` in float32."""
+    levels = np.arange(256, dtype=np.float32)[:, None]
+    red = np.asarray(REGION_RGB, dtype=np.float32)
+    tinted = levels * (1.0 - REGION_FILL_ALPHA) + red * REGION_FILL_ALPHA
+    return np.clip(np.rint(tinted), 0, 255).astype(np.uint8).reshape(256, 1, 3)
+
+
 def overlay_region(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """``image`` (uint8 (H, W, 3)) with ``mask`` (bool (H, W)) tinted red and outlined."""
     import cv2
@@ -246,10 +256,8 @@ def overlay_region(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
         # the tint on the mask's bounding box only: a region is a small part of the table
         box = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
         inside, window = mask[box], out[box]
-        red = np.asarray(REGION_RGB, dtype=np.float32)
-        under = window[inside].astype(np.float32)
-        tinted = under * (1.0 - REGION_FILL_ALPHA) + red * REGION_FILL_ALPHA
-        window[inside] = np.clip(np.rint(tinted), 0, 255).astype(np.uint8)
+        # the tint is per channel affine in the value: a lookup table, not float math
+        np.copyto(window, cv2.LUT(window, _tint_table()), where=inside[..., None])
         contours, _ = cv2.findContours(
             mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
         )

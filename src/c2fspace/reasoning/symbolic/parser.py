@@ -30,6 +30,7 @@ which words it did not understand and what it had understood before them.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from functools import cache
 
 from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.clauses import ClauseParser
@@ -79,15 +80,23 @@ def _on_table(c: Clause) -> bool:
     return c.relation == "inside" and all(a.noun == "table" for a in c.anchors)
 
 
-def noun_table(extra: Iterable[str] = ()) -> dict[tuple[str, ...], object]:
-    """Phrase table of nouns → canonical noun; ``extra`` adds scene labels as nouns."""
+@cache
+def _lexicon_nouns() -> dict[tuple[str, ...], object]:
+    """The lexicon's part of :func:`noun_table`, built once (do not mutate: shared)."""
     groups: dict[str, set[str]] = {}
     for canon, words in NOUNS.items():
         for w in words:
             groups.setdefault(w, set()).add(canon)
     # a word of one group stands for its canonical noun; a word of several ("bin": a
     # tray or a box) stays itself and the resolver tries every group
-    table = phrase_table((w, next(iter(c)) if len(c) == 1 else w) for w, c in groups.items())
+    return phrase_table((w, next(iter(c)) if len(c) == 1 else w) for w, c in groups.items())
+
+
+def noun_table(extra: Iterable[str] = ()) -> dict[tuple[str, ...], object]:
+    """Phrase table of nouns → canonical noun; ``extra`` adds scene labels as nouns.
+
+    A new dict each call (the lexicon's part is built once and copied)."""
+    table = dict(_lexicon_nouns())
     for label in extra:
         toks = tuple(tokenize(label))
         if toks and toks not in table:

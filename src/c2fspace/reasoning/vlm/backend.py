@@ -15,6 +15,7 @@ import threading
 import time
 import weakref
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ from c2fspace.core.geometry import Ellipse
 from c2fspace.core.region import InstructionAnalysis
 from c2fspace.core.scene import Scene
 from c2fspace.reasoning.backend import BackendBase, ProposalRequest, ValidationRequest, Verdict
-from c2fspace.reasoning.visual_prompt import GridLayout, image_digest, render_picture
+from c2fspace.reasoning.visual_prompt import GridLayout, render_picture
 from c2fspace.reasoning.vlm import wire
 from c2fspace.reasoning.vlm.client import (
     DEFAULT_MAX_ATTEMPTS,
@@ -36,7 +37,7 @@ from c2fspace.reasoning.vlm.client import (
     VLMClient,
 )
 from c2fspace.reasoning.vlm.frames import CoordinateFrame, parse_frame
-from c2fspace.reasoning.vlm.messages import encoded, user_message
+from c2fspace.reasoning.vlm.messages import EncodedImage, encode_picture, user_message
 from c2fspace.reasoning.vlm.profiles import resolve_profile
 from c2fspace.reasoning.vlm.templates import grid_note, render
 
@@ -202,7 +203,7 @@ class VLMBackend(BackendBase):
             return wire.parse_proposal(text, scene.shape, pic.frame, pic.layout, self.forms)
 
         ellipses, comps = self._ask(
-            [user_message(prompt, [pic.image], self.config.image_detail)],
+            [user_message(prompt, [pic.sent], self.config.image_detail)],
             parse,
             schema=wire.PROPOSAL_SCHEMA,
             schema_name="region_proposal",
@@ -322,7 +323,7 @@ class VLMBackend(BackendBase):
             return wire.parse_points(text, scene.shape, pic.frame, pic.layout, self.forms)
 
         pts, comps = self._ask(
-            [user_message(prompt, [pic.image], self.config.image_detail)],
+            [user_message(prompt, [pic.sent], self.config.image_detail)],
             parse,
             schema=wire.POINTS_SCHEMA,
             schema_name="placement_points",
@@ -353,7 +354,7 @@ class VLMBackend(BackendBase):
 
     def _verdict(self, name: str, prompt: str, pic: Picture) -> Verdict:
         verdict, comps = self._ask(
-            [user_message(prompt, [pic.image], self.config.image_detail)],
+            [user_message(prompt, [pic.sent], self.config.image_detail)],
             wire.parse_verdict,
             schema=wire.VERDICT_SCHEMA,
             schema_name="validator_judgment",
@@ -428,10 +429,18 @@ class Picture:
     layout: GridLayout
     frame: CoordinateFrame
 
+    @cached_property
+    def sent(self) -> EncodedImage:
+        """The picture encoded for the request, once (a round's validation picture
+        goes to both validators and the next round's proposer)."""
+        return encode_picture(self.image)
+
     def info(self) -> dict[str, Any]:
-        sent = encoded(self.image)  # the request's own encoding, not a second one
+        """JSON-safe facts about the picture as sent; ``sha256`` is the first 16 hex
+        digits of the SHA-256 of the encoded bytes the model received."""
+        sent = self.sent
         return {
-            "sha256": image_digest(self.image),
+            "sha256": sent.sha256[:16],
             "width": self.layout.prompt_width,
             "height": self.layout.prompt_height,
             "format": sent.mime,

@@ -134,7 +134,7 @@ def check_model(config: VLMConfig, backend: VLMBackend | None = None) -> CheckRe
     )
     t0 = time.perf_counter()
     comp = backend.client.complete(
-        [user_message(prompt, [pic.image], config.image_detail)],
+        [user_message(prompt, [pic.sent], config.image_detail)],
         schema=wire.POINTS_SCHEMA,
         schema_name="placement_points",
     )
