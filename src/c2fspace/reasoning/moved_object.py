@@ -32,6 +32,7 @@ from c2fspace.reasoning.symbolic.lexicon import (
 from c2fspace.reasoning.symbolic.parser import parse_instruction
 from c2fspace.reasoning.symbolic.query import Query, Reference
 from c2fspace.reasoning.symbolic.resolve import resolve_reference, same_noun
+from c2fspace.reasoning.symbolic.spelling import read_with_spelling
 
 __all__ = ["MovedObject", "identify_moved_object", "moved_phrase"]
 
@@ -72,7 +73,9 @@ def identify_moved_object(instruction: str, scene: Scene) -> MovedObject | None:
     anchors: list[Reference] = []
     source = "parser"
     try:
-        query = parse_instruction(instruction, extra_nouns=labels)
+        query, _ = read_with_spelling(
+            lambda text: parse_instruction(text, extra_nouns=labels), instruction, labels
+        )
         ref = query.target
         anchors = _anchors(query)
     except C2FSpaceError:

@@ -38,6 +38,7 @@ from c2fspace.reasoning.symbolic.solver import (
     ground_query,
     solve,
 )
+from c2fspace.reasoning.symbolic.spelling import Correction, read_with_spelling
 from c2fspace.reasoning.symbolic.validators import check_physical, check_semantic
 
 __all__ = ["SymbolicBackend", "SymbolicConfig", "analyse_query"]
@@ -85,6 +86,7 @@ class SymbolicBackend(BackendBase):
         self._seconds = 0.0
         self._key: tuple[int, str] | None = None
         self._grounding: Grounding | None = None
+        self._spelling: tuple[Correction, ...] = ()  # the last grounding's word fixes
         self.last_notes: list[str] = []
 
     # ------------------------------------------------------------------ protocol
@@ -98,7 +100,8 @@ class SymbolicBackend(BackendBase):
         An instruction the parser cannot read has no phrases (perception then runs
         class-agnostic, and the loop reports the parse error)."""
         try:
-            return PhraseAnalysis(tuple(parse_instruction(instruction).object_phrases()))
+            query, _ = read_with_spelling(parse_instruction, instruction)
+            return PhraseAnalysis(tuple(query.object_phrases()))
         except C2FSpaceError:
             return PhraseAnalysis()
 
@@ -180,6 +183,8 @@ class SymbolicBackend(BackendBase):
             info.update(self._grounding.to_dict())
         if self.last_notes:
             info["notes"] = list(self.last_notes)
+        if self._grounding is not None and self._spelling:
+            info["spelling"] = [str(c) for c in self._spelling]
         return info
 
     # ------------------------------------------------------------------ helpers
@@ -194,8 +199,15 @@ class SymbolicBackend(BackendBase):
         key = (id(scene), instruction)
         if self._key != key or self._grounding is None or self._grounding.scene is not scene:
             labels = [o.label for o in scene.objects if o.label]
-            query = parse_instruction(instruction, extra_nouns=labels)
-            self._grounding = ground_query(query, scene)
+
+            def read(text: str) -> Grounding:
+                return ground_query(parse_instruction(text, extra_nouns=labels), scene)
+
+            # a typing slip ("rigth of the trya") is read as the known word one edit
+            # away, only when the sentence as written does not read
+            self._grounding, self._spelling = read_with_spelling(
+                read, instruction, labels, doubtful=lambda g: bool(g.ambiguities())
+            )
             self._key = key
         return self._grounding
 

@@ -301,9 +301,19 @@ class ClauseParser(Cursor):
                 anchors_list.append(nxt)
             else:
                 break
+        words = set(self.t[save : save + rel[1]])
+        if relation == "near" and self.peek() == "than" and words & {"closer", "nearer"}:
+            # "closer to the plate than to the tray": near the plate; the second object
+            # only says which way the comparison goes
+            mark = self.i
+            self.i += 1
+            if self.peek() == "it" and self.peek(1) == "is":
+                self.i += 2  # "... than it is to the tray"
+            self.accept("to") or self.accept("from")
+            if self.reference(required=False) is None:
+                self.i = mark
         if d is None:
             d = self.distance()
-        words = set(self.t[save : save + rel[1]])
         if relation == "inside" and len(anchors_list) == 2 and words & MIDDLE_WORDS:
             # "in the middle of the ring and the disk": between them
             return Clause("between", tuple(anchors_list), d, self.span(start))

@@ -10,6 +10,7 @@ written for the language people use to place things on a table seen from above:
 from __future__ import annotations
 
 import re
+import unicodedata
 from collections.abc import Iterable
 
 from c2fspace.core.vocabulary import RELATIONS as _SHARED_RELATIONS
@@ -39,6 +40,36 @@ __all__ = [
 RELATIONS: tuple[str, ...] = (*_SHARED_RELATIONS, "between")
 
 
+#: letters that Unicode does not decompose into a base letter and a mark
+_LETTER_FOLDS = str.maketrans(
+    {
+        "ł": "l",
+        "Ł": "L",
+        "ø": "o",
+        "Ø": "O",
+        "đ": "d",
+        "Đ": "D",
+        "ß": "ss",
+        "æ": "ae",
+        "Æ": "AE",
+        "œ": "oe",
+        "Œ": "OE",
+        "ı": "i",
+        "\u2019": "'",
+        "\u2018": "'",
+        "\u02bc": "'",
+    }
+)
+
+
+def _fold(text: str) -> str:
+    """``text`` with accents dropped and compatibility forms unified ("ţray" → "tray",
+    full-width "ｌｅｆｔ" → "left", "café" → "cafe"), so that a word typed with a
+    foreign keyboard or pasted from a document reads as its plain letters."""
+    t = unicodedata.normalize("NFKD", text.translate(_LETTER_FOLDS))
+    return "".join(c for c in t if not unicodedata.combining(c))
+
+
 def tokenize(text: str) -> list[str]:
     """Lower-case word tokens, numbers (``1.5``) and commas (a semicolon is a comma);
     other punctuation dropped.
@@ -46,7 +77,7 @@ def tokenize(text: str) -> list[str]:
     Hyphenated and run-together forms are unified first ("left-most" → "leftmost",
     "teddy-bear" → "teddy bear", "2x" → "2 times").
     """
-    t = text.lower().replace("\u2019", "'").replace("\u2018", "'")
+    t = _fold(text).lower()
     t = re.sub(r"\b(left|right|top|bottom|upper|lower)-most\b", r"\1most", t)
     t = re.sub(r"\b(left|right)-hand\b", r"\1 hand", t)
     t = re.sub(r"(\d+(?:\.\d+)?)\s*x\b", r"\1 times", t)
