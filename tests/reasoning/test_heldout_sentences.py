@@ -12,10 +12,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from heldout import Item, check, load_items  # noqa: E402
 
 #: Lines (1-based among the sentences) that still fail, each for a reason in docs/symbolic.md.
-KNOWN_FAILURES = frozenset({18, 60})
-#: The test half's pass count after the third round (100 of 102; 98 after the second, 78
-#: before it).
-EVEN_FLOOR = 100
+KNOWN_FAILURES = frozenset({18})
+#: The test half's pass count after the spelling round (101 of 102; 100 after the third
+#: round, 98 after the second, 78 before it).
+EVEN_FLOOR = 101
 
 ITEMS = load_items()
 

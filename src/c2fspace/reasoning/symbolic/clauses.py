@@ -40,6 +40,33 @@ MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
 EDGE_WORDS = frozenset({"corner", "edge", "rim", "border", "perimeter", "side"})
 
 
+#: "so that the bowl is to its left": the clause that names the object first
+INVERSE_LEADS = (
+    ("so", "that"),
+    ("such", "that"),
+    ("in", "such", "a", "way", "that"),
+    ("so",),
+    ("where",),
+    ("with",),
+)
+#: the verbs between that object and the relation ("the bowl is / sits / ends up ...")
+INVERSE_LINKS = (
+    ("is",),
+    ("lies",),
+    ("sits",),
+    ("stands",),
+    ("ends", "up"),
+    ("will", "be"),
+    ("would", "be"),
+    ("can", "be", "seen"),
+    ("appears",),
+    ("stays",),
+    ("remains",),
+)
+#: the relation of the moved object to X when X has that relation to the moved object
+INVERSE = {"left": "right", "right": "left", "above": "below", "below": "above", "near": "near"}
+
+
 class ClauseParser(Cursor):
     """One clause: a relation and its anchors (with an optional distance)."""
 
@@ -49,6 +76,9 @@ class ClauseParser(Cursor):
             ring = self.ring_clause(start)
             if ring is not None:
                 return ring
+            inverse = self.inverse_clause(start)
+            if inverse is not None:
+                return inverse
             d = self.distance()
             end = self.match(OPPOSITE_END)
             if end is not None and target is not None and self.peek(end[1]) not in ("from", "away"):
@@ -132,6 +162,49 @@ class ClauseParser(Cursor):
             if self.i == save:
                 return None
             start = self.i  # the segment's words start after the filler
+
+    def _accept_seq(self, options: tuple[tuple[str, ...], ...]) -> bool:
+        """Take the longest of ``options`` (token sequences) at the cursor."""
+        for seq in sorted(options, key=len, reverse=True):
+            if tuple(self.t[self.i : self.i + len(seq)]) == seq:
+                self.i += len(seq)
+                return True
+        return False
+
+    def inverse_clause(self, start: int) -> Clause | None:
+        """ "so that the bowl is to its left", "with the bowl on its right", "where the
+        bowl is to the left of it": the moved object is on the *other* side of the bowl
+        (right of it, left of it). None (the cursor unchanged) when the words are not that."""
+        save = self.i
+        if not self._accept_seq(INVERSE_LEADS) or self.peek() in ("it", "its", None):
+            self.i = save
+            return None
+        try:
+            ref = self.reference(required=False)
+        except Exception:  # noqa: BLE001 - not a reference here: not this form
+            ref = None
+        if ref is None or ref.noun == "table":
+            self.i = save
+            return None
+        self._accept_seq(INVERSE_LINKS)
+        relation: str | None = None
+        its = self.match(ITS)
+        if its is not None:  # "to its left"
+            self.i += its[1]
+            relation = str(its[0])
+        else:
+            rel = self.match(RELATION_PHRASES)
+            if rel is not None and self.peek(rel[1]) == "it":  # "to the left of it"
+                self.i += rel[1] + 1
+                relation = str(rel[0])
+        parts = relation.split("+") if relation else []
+        if not parts or any(p not in INVERSE for p in parts):
+            self.i = save
+            return None
+        text = self.span(start)
+        for part in parts[1:]:
+            self.extra.append(Clause(INVERSE[part], (ref,), None, text))
+        return Clause(INVERSE[parts[0]], (ref,), None, text)
 
     def possessive_clause(self, start: int) -> Clause | None:
         """ "on the mug's left (-hand edge)", "at the can's far side", "the box's upper
