@@ -29,6 +29,10 @@ CASES = [
     ("put it close to the centre of the table", "inside:T"),
     ("put it among the balls", "between:2+3+4"),
     ("put it closer to the bowl than to the lego", "near:1"),
+    ("Let's put the domino to the left of the bowl.", "left:1"),
+    ("First pick up the domino. Then place it left of the bowl.", "left:1"),
+    ("put it at equal distance to the bowl and the lego", "between:1,8"),
+    ("put it equally far from the bowl and the lego", "between:1,8"),
 ]
 
 
