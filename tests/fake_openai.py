@@ -321,6 +321,23 @@ def family_answer(family: str, picture, target: tuple[float, float, float, float
 
         box = [n(y0, h), n(x0, w), n(y1, h), n(x1, w)]
         return json.dumps([{"box_2d": box, "label": "target region"}])
+
+    def k(v: float, size: int, scale: float = 1000.0) -> float:
+        return (v + 0.5) / size * scale  # relative to the picture, pixel centres
+
+    if family == "qwen3":  # Qwen3-VL: bbox_2d relative, 0-1000 (QwenLM/Qwen3-VL #1741)
+        box = [round(k(x0, w)), round(k(y0, h)), round(k(x1, w)), round(k(y1, h))]
+        item = json.dumps({"bbox_2d": box, "label": "target region"})
+        return f"```json\n[\n\t{item}\n]\n```"
+    if family == "qwen2":  # Qwen2-VL's box tokens, 0-1000 (QwenLM/Qwen3-VL #189, #663)
+        a0, b0, a1, b1 = round(k(x0, w)), round(k(y0, h)), round(k(x1, w)), round(k(y1, h))
+        return f"<|object_ref_start|>target region<|object_ref_end|><|box_start|>({a0},{b0}),({a1},{b1})<|box_end|>"
+    if family == "internvl":  # InternVL's <box>[[..]]</box>, 0-1000 (OpenGVLab/InternVL #227)
+        box = [round(k(x0, w)), round(k(y0, h)), round(k(x1, w)), round(k(y1, h))]
+        return f"<ref>target region</ref><box>[{box}]</box>".replace("'", "")
+    if family == "kimi":  # Kimi-VL: bbox_2d in 0-1 (MoonshotAI/Kimi-VL #56)
+        box = [round(k(v, n, 1.0), 4) for v, n in ((x0, w), (y0, h), (x1, w), (y1, h))]
+        return json.dumps([{"bbox_2d": box, "label": "target region"}])
     if family == "molmo":
         cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
         pts = [(x0, cy), (x1, cy), (cx, y0), (cx, y1)]

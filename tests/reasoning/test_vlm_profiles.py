@@ -43,6 +43,11 @@ MODELS = {
     "gemini-2.5-flash": ("gemini", "gemini"),
     "allenai/Molmo-7B-D-0924": ("molmo", "molmo"),
     "llama3.2-vision:11b": ("llama-vision", "pixel"),
+    "Qwen/Qwen3-VL-8B-Instruct": ("qwen3-vl", "qwen3"),  # relative 0-1000, unlike 2.5
+    "qwen3-vl:8b": ("qwen3-vl", "qwen3"),
+    "Qwen/Qwen2-VL-7B-Instruct": ("qwen2-vl", "qwen2"),
+    "OpenGVLab/InternVL3-8B": ("internvl", "internvl"),
+    "moonshotai/Kimi-VL-A3B-Instruct": ("kimi-vl", "kimi"),
     "my-local-vlm": ("generic", "pixel"),
 }
 TARGET = (430.0, 260.0, 60.0, 45.0)  # cx, cy, a, b: original pixels

@@ -455,6 +455,8 @@ NATIVE_EXAMPLES = {
     "gemini": '[{"box_2d": [y_min, x_min, y_max, x_max], "label": "region"}]',
     "molmo": '<points x1="" y1="" x2="" y2="" x3="" y3="" x4="" y4="" alt="region">region'
     "</points> (its left, right, top and bottom edges)",
+    "qwen2": "<|box_start|>(x1,y1),(x2,y2)<|box_end|>",
+    "internvl": "<ref>region</ref><box>[[x1, y1, x2, y2]]</box>",
 }
 
 

@@ -10,7 +10,13 @@ documentation (sources in :mod:`.profiles`):
   (the frame's ``yx`` axis order swaps each pair);
 - ``"molmo"``: ``<point x="61.5" y="40.6" alt="...">...</point>`` and
   ``<points x1=".." y1=".." x2=".." y2=".." ...>`` (values over 100 discarded, as
-  molmo's ``extract_points`` does).
+  molmo's ``extract_points`` does);
+- ``"qwen2"``: Qwen-VL / Qwen2-VL's box tokens ``<|box_start|>(x1,y1),(x2,y2)<|box_end|>``
+  (or ``<box>(x1,y1),(x2,y2)</box>``), 0-1000 over the image (QwenLM/Qwen3-VL issues
+  #189 and #663, quoting the Qwen-VL and Qwen2-VL conventions);
+- ``"internvl"``: ``<ref>..</ref><box>[[x1, y1, x2, y2], ...]</box>``, 0-1000 over the
+  image (InternVL's chat data format, "Grounding / Detection Data"; OpenGVLab/InternVL
+  issues #227 and #1016).
 
 Numbers come back in the model's frame as written, pairs already put in (x, y)
 order by ``frame.order``; :mod:`.wire` converts them to original pixels.
@@ -28,7 +34,7 @@ from c2fspace.reasoning.vlm.frames import CoordinateFrame
 
 __all__ = ["NativeAnswer", "parse_native", "NATIVE_FORMS"]
 
-NATIVE_FORMS = ("qwen", "gemini", "molmo")
+NATIVE_FORMS = ("qwen", "gemini", "molmo", "qwen2", "internvl")
 _BOX_KEYS = {"qwen": ("bbox_2d", "bbox"), "gemini": ("box_2d",)}
 _POINT_KEYS = {"qwen": ("point_2d",), "gemini": ("point",)}
 _MOLMO_PAIR = re.compile(r'x\d*="\s*([0-9]+(?:\.[0-9]+)?)"\s+y\d*="\s*([0-9]+(?:\.[0-9]+)?)"')
@@ -38,6 +44,22 @@ _PLAIN_BOX = re.compile(
     r"\s*(-?\d+(?:\.\d+)?)\b",
     re.MULTILINE,
 )
+_NUMBER = r"\s*(-?\d+(?:\.\d+)?)\s*"
+#: Qwen-VL / Qwen2-VL: (x1,y1),(x2,y2) between box tokens
+_QWEN2_BOX = re.compile(
+    r"<\|?box(?:_start\|)?>\s*\("
+    + _NUMBER
+    + ","
+    + _NUMBER
+    + r"\)\s*,?\s*\("
+    + _NUMBER
+    + ","
+    + _NUMBER
+    + r"\)\s*<\|?/?box(?:_end\|)?>",
+    re.IGNORECASE,
+)
+#: InternVL: <box>[[x1, y1, x2, y2], ...]</box>
+_INTERNVL_BOX = re.compile(r"<box>\s*(\[.*?\])\s*</box>", re.IGNORECASE | re.DOTALL)
 _FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
 _THINK = re.compile(r"<think>.*?(?:</think>|$)", re.DOTALL | re.IGNORECASE)
 
@@ -72,6 +94,27 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
                     out.points.append((x, y))  # named attributes: no axis order
         if out:
             out.form = "molmo"
+            return out
+    if "qwen2" in forms:
+        for m in _QWEN2_BOX.finditer(s):
+            x1, y1, x2, y2 = (float(v) for v in m.groups())
+            out.boxes.append(_box(frame.order(x1, y1), frame.order(x2, y2)))
+        if out:
+            out.form = "qwen2"
+            return out
+    if "internvl" in forms:
+        for m in _INTERNVL_BOX.finditer(s):
+            try:
+                value = json.loads(m.group(1))
+            except (json.JSONDecodeError, RecursionError):
+                continue
+            rows = value if value and isinstance(value[0], list) else [value]
+            for row in rows:
+                nums = _numbers(row, 4)
+                if nums:
+                    out.boxes.append(_box(frame.order(*nums[:2]), frame.order(*nums[2:])))
+        if out:
+            out.form = "internvl"
             return out
     if "qwen" in forms:
         for m in _PLAIN_BOX.finditer(s):

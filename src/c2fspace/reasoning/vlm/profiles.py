@@ -22,6 +22,13 @@ Sources (cited in ``docs/vlm.md`` and in the tests that script each family):
   0-1000 over the image (Vertex AI bounding-box-detection doc; google-gemini
   cookbook Spatial_understanding.ipynb; Robotics-ER pointing prompt). Larger
   images are scaled to fit 3072 x 3072 (Firebase/Vertex input-file-requirements).
+- Qwen3-VL: ``bbox_2d`` / ``point_2d`` again, but relative, 0-1000 over the image
+  ("Qwen3-VL's default coordinate system has been changed from the absolute
+  coordinates used in Qwen2.5-VL to relative coordinates ranging from 0 to 1000", the
+  Qwen3-VL 2d_grounding cookbook, quoted in QwenLM/Qwen3-VL issue #1741). Qwen-VL and
+  Qwen2-VL: ``<|box_start|>(x1,y1),(x2,y2)<|box_end|>``, 0-1000 (issues #189, #663).
+  InternVL: ``<box>[[x1, y1, x2, y2]]</box>``, 0-1000 (InternVL chat data format;
+  OpenGVLab/InternVL #227, #1016). Kimi-VL: ``bbox_2d`` in 0-1 (MoonshotAI/Kimi-VL #56).
 - Molmo: ``<point x="61.5" y="40.6" alt="...">`` / ``<points x1=.. y1=.. ...>`` in
   percent (0-100) of the image (allenai/molmo olmo/data/data_formatter.py and
   olmo/util.py extract_points).
@@ -173,6 +180,38 @@ PROFILES: dict[str, ModelProfile] = {
             native_forms=("qwen",),
             server_max_pixels=QWEN_MAX_PIXELS_VLLM,
             note="bbox_2d/point_2d in pixels of the smart_resize'd picture (vLLM, Ollama)",
+        ),
+        ModelProfile(
+            "qwen3-vl",
+            (r"qwen3[-_ .]?vl",),
+            frame="0-1000",
+            picture=PictureLimits(max_side=2048),
+            native_forms=("qwen",),
+            note="bbox_2d/point_2d relative, 0-1000 over the picture (not Qwen2.5-VL's pixels)",
+        ),
+        ModelProfile(
+            "qwen2-vl",
+            (r"qwen2[-_ ]vl", r"^qwen[-_ ]vl[-_ ]chat"),
+            frame="0-1000",
+            picture=PictureLimits(max_side=2048),
+            native_forms=("qwen2", "qwen"),
+            note="<|box_start|>(x1,y1),(x2,y2)<|box_end|>, 0-1000 over the picture",
+        ),
+        ModelProfile(
+            "internvl",
+            (r"internvl",),
+            frame="0-1000",
+            picture=PictureLimits(max_side=2048),
+            native_forms=("internvl",),
+            note="<ref>..</ref><box>[[x1, y1, x2, y2]]</box>, 0-1000 over the picture",
+        ),
+        ModelProfile(
+            "kimi-vl",
+            (r"kimi[-_ ]?vl",),
+            frame="normalized",
+            picture=PictureLimits(max_side=2048),
+            native_forms=("qwen",),
+            note="bbox_2d in 0-1 over the picture (MoonshotAI/Kimi-VL issue #56)",
         ),
         ModelProfile(
             "gemini",
