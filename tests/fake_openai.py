@@ -325,6 +325,18 @@ def family_answer(family: str, picture, target: tuple[float, float, float, float
     def k(v: float, size: int, scale: float = 1000.0) -> float:
         return (v + 0.5) / size * scale  # relative to the picture, pixel centres
 
+    if family == "fractions":  # our JSON, but in fractions of the picture (a model's own frame)
+        cx, cy = k((x0 + x1) / 2, w, 1.0), k((y0 + y1) / 2, h, 1.0)
+        return json.dumps(
+            {
+                "reasoning": "in fractions of the picture",
+                "center_coordinates": [[round(cx, 4), round(cy, 4)]],
+                "semi_axes_lengths": [
+                    [round((x1 - x0 + 1) / 2 / w, 4), round((y1 - y0 + 1) / 2 / h, 4)]
+                ],
+                "angle": [0],
+            }
+        )
     if family == "qwen3":  # Qwen3-VL: bbox_2d relative, 0-1000 (QwenLM/Qwen3-VL #1741)
         box = [round(k(x0, w)), round(k(y0, h)), round(k(x1, w)), round(k(y1, h))]
         item = json.dumps({"bbox_2d": box, "label": "target region"})

@@ -309,3 +309,16 @@ def test_the_pictures_sent_are_kept_for_the_instruction():
     assert np.array_equal(pics["round0-propose"], sent)  # PNG: lossless
     assert sent.shape[0] % 28 == 0 and sent.shape[1] % 28 == 0
     assert backend.pop_pictures() == {}
+
+
+def test_a_pixel_profile_reads_an_answer_in_fractions_of_the_picture():
+    """A model behind an alias (generic profile, pixels asked) that answers in its own
+    0-1 frame: every number in [0, 1] is read over the picture, and the trace says so."""
+    err, region, _ = ground_with("my-local-vlm", "fractions")
+    assert err <= 2.0, f"{err:.1f} px off"
+    rec = next(r for r in region.trace["exchanges"] if "propose" in r["name"])
+    assert rec["frame_read"] == "normalized"
+    # an answer in pixels is read as pixels, with no note
+    err, region, _ = ground_with("my-local-vlm", "pixel")
+    rec = next(r for r in region.trace["exchanges"] if "propose" in r["name"])
+    assert err <= 2.0 and "frame_read" not in rec

@@ -209,7 +209,14 @@ class VLMBackend(BackendBase):
             schema_name="region_proposal",
             what="region proposal",
         )
+        normalised = (
+            bool(comps)
+            and pic.frame.kind in ("pixel", "picture")
+            and wire.looks_normalised(comps[-1].text)
+        )
         self._record(f"round{request.round}-{name}", prompt, comps, pic)
+        if normalised:  # the trace says the answer was read in another frame than asked
+            self._local.exchanges[-1]["frame_read"] = "normalized"
         return ellipses
 
     def validate_physical(self, request: ValidationRequest) -> Verdict:

@@ -19,6 +19,10 @@ eigenvalues), exact for points spread evenly on an ellipse's outline, e.g. its
 four extreme points), one point a circle of POINT_RADIUS_FRACTION of the shorter
 image side.
 
+A proposal asked in pixels whose every number lies in [0, 1] is read as fractions
+of the picture (a model answering in its own normalised frame; a warning is logged
+and the exchange record says ``"frame_read": "normalized"``).
+
 A :class:`~c2fspace.core.errors.ParseError` means "re-ask": the text had no JSON, the
 JSON was truncated, or the values were invalid (a number that is not finite, a
 centre outside the image, non-positive axes or one longer than the image's
@@ -29,6 +33,7 @@ swapped, the angle wrapped into [0, 180)) are applied silently.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import re
 from typing import Any
@@ -43,7 +48,10 @@ from c2fspace.reasoning.visual_prompt import GridLayout
 from c2fspace.reasoning.vlm.frames import CoordinateFrame, parse_frame
 from c2fspace.reasoning.vlm.native import NativeAnswer, parse_native
 
+log = logging.getLogger(__name__)
+
 __all__ = [
+    "looks_normalised",
     "PROPOSAL_SCHEMA",
     "VERDICT_SCHEMA",
     "ANALYSIS_SCHEMA",
@@ -201,6 +209,14 @@ def parse_proposal(
             "center_coordinates, semi_axes_lengths and angle must have one entry per ellipse; "
             f"got {len(centres)}, {len(axes)} and {len(angles)}"
         )
+    if frame.kind in ("pixel", "picture") and _normalised(centres, axes):
+        # every number in [0, 1]: a model answering in its own 0-1 frame (a region a
+        # pixel wide is no answer); read them over the picture sent
+        log.warning(
+            "the model gave every coordinate in [0, 1] though pixels were asked; read "
+            "them as fractions of the picture (set --coordinate-frame normalized to say so)"
+        )
+        frame = parse_frame("normalized" + (":yx" if frame.yx else ""))
     out = []
     for i, ((cx, cy), (a, b), ang) in enumerate(zip(centres, axes, angles, strict=True)):
         if a <= 0 or b <= 0:
@@ -211,6 +227,24 @@ def parse_proposal(
             raise ParseError(f"ellipse {i}: {exc}") from exc
         out.append(_inside(e, i, h, w))
     return out
+
+
+def _normalised(centres: list[tuple[float, float]], axes: list[tuple[float, float]]) -> bool:
+    """Every centre and semi-axis number lies in [0, 1], and one is not 0 or 1: an answer
+    in fractions of the picture, not pixels."""
+    nums = [v for pair in (*centres, *axes) for v in pair]
+    return bool(nums) and all(0.0 <= v <= 1.0 for v in nums) and any(0.0 < v < 1.0 for v in nums)
+
+
+def looks_normalised(answer: str | dict[str, Any]) -> bool:
+    """The proposal ``answer`` gives every coordinate in [0, 1] (see :func:`parse_proposal`)."""
+    try:
+        data = extract_json(answer)
+        centres = _pairs(_field(data, "center_coordinates", ("centers", "center", "centre")), "c")
+        axes = _pairs(_field(data, "semi_axes_lengths", ("semi_axes", "axes")), "a")
+    except ParseError:
+        return False
+    return _normalised(centres, axes)
 
 
 def _inside(e: Ellipse, i: int, h: int, w: int) -> Ellipse:
