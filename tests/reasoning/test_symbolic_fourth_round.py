@@ -33,7 +33,28 @@ CASES = [
     ("First pick up the domino. Then place it left of the bowl.", "left:1"),
     ("put it at equal distance to the bowl and the lego", "between:1,8"),
     ("put it equally far from the bowl and the lego", "between:1,8"),
+    ("put it a tad to the left of the bowl", "left:1"),
+    ("put it just a smidge above the bowl", "above:1"),
+    ("put it left-ish of the bowl", "left:1"),
+    ("put it way to the right of the bowl", "right:1"),
+    ("put it somewhat near the bowl", "near:1"),
+    ("put it at least 50 px away from the bowl", "far:1"),
+    ("put it within a few cm of the bowl", "near:1"),
+    ("put it adjacent and to the right of the bowl", "near:1 ; right:1"),
+    ("put it at the left of the bowl, i.e. west of it", "left:1"),
 ]
+
+# scene 0005: bowl #1, teddy bears #2 (the bigger) and #3, block #4, domino #5, mug #6
+SIZE_CASES = [
+    ("put it below the smaller of the two bears", "below:3"),
+    ("put it below the bigger of the two bears", "below:2"),
+    ("put it below the larger of the bears", "below:2"),
+]
+
+
+@pytest.mark.parametrize("text, expected", SIZE_CASES)
+def test_a_size_of_a_plural(text, expected):
+    assert program(text, "0005") == canonical(expected)
 
 
 @pytest.mark.parametrize("text, expected", CASES)

@@ -80,6 +80,8 @@ def tokenize(text: str) -> list[str]:
     t = _fold(text).lower()
     t = re.sub(r"\b(left|right|top|bottom|upper|lower)-most\b", r"\1most", t)
     t = re.sub(r"\b(left|right)-hand\b", r"\1 hand", t)
+    # "left-ish", "leftish": the direction
+    t = re.sub(r"\b(left|right|top|bottom|upper|lower|north|south|east|west)-?ish\b", r"\1", t)
     t = re.sub(r"(\d+(?:\.\d+)?)\s*x\b", r"\1 times", t)
     t = re.sub(r"\bx\s*(\d+(?:\.\d+)?)\b", r"\1 times", t)
     t = re.sub(r"(?<![\w.])-\s*(?=\d)", " minus ", t)  # "by -3 times": a sign, kept

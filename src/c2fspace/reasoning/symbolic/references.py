@@ -115,6 +115,22 @@ class ReferenceParser(Cursor):
                 self.i += 1
                 proximity = "farthest"
                 continue
+            if tok in SIZE_WORDS and self.peek(1) == "of" and depth < 3 and self.i > start:
+                # "the bigger of the two bears", "the largest of the bowls"
+                save_of = self.i
+                self.i += 2
+                inner = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+                if inner is not None and inner.plural:
+                    return Reference(
+                        inner.noun,
+                        inner.color,
+                        inner.attributes,
+                        (Selector(SIZE_WORDS[tok], 1), *inner.selectors),
+                        inner.qualifiers,
+                        False,
+                        self.span(start),
+                    )
+                self.i = save_of
             s = self.match(SUPERLATIVES) or (
                 (self.match(ORDINALS) or self.match(PROXIMITY_PHRASES) or None)
                 if self.peek(1) == "of"
