@@ -60,3 +60,20 @@ def test_a_size_of_a_plural(text, expected):
 @pytest.mark.parametrize("text, expected", CASES)
 def test_fourth_round_phrasings(text, expected):
     assert program(text, "0004") == canonical(expected)
+
+
+# scene p001 (pixels only): bowl #1, container #2, blocks #3 #9, cube #4, rings #5 #8,
+# cylinder #6, disk #7
+SHAPE_CASES = [
+    ("put it near the coin", "near:6+7"),
+    ("put it next to the rectangle", "near:3+4+9"),
+    ("put it near the prism", "near:3+4+9"),
+    ("put it near the bracelet", "near:5+8"),
+    ("put it near the ring-shaped object", "near:5+8"),
+    ("put it near the cube-like thing", "near:3+4+9"),
+]
+
+
+@pytest.mark.parametrize("text, expected", SHAPE_CASES)
+def test_shape_words(text, expected):
+    assert program(text, "p001") == canonical(expected)

@@ -80,6 +80,10 @@ def tokenize(text: str) -> list[str]:
     t = _fold(text).lower()
     t = re.sub(r"\b(left|right|top|bottom|upper|lower)-most\b", r"\1most", t)
     t = re.sub(r"\b(left|right)-hand\b", r"\1 hand", t)
+    # "the ring-shaped object", "a cube-like thing": the ring object, the cube thing
+    t = re.sub(
+        r"\b([a-z]+)[- ](?:shaped|like|looking) (object|thing|item|piece|one)\b", r"\1 \2", t
+    )
     # "left-ish", "leftish": the direction
     t = re.sub(r"\b(left|right|top|bottom|upper|lower|north|south|east|west)-?ish\b", r"\1", t)
     t = re.sub(r"(\d+(?:\.\d+)?)\s*x\b", r"\1 times", t)
