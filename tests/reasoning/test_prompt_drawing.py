@@ -47,42 +47,30 @@ def test_prompt_pictures_draw_only_what_is_read():
         pictures["x"] = image  # type: ignore[index]
 
 
-def test_a_request_reads_its_drawing_as_an_array():
-    image = _image(2)
-    mask = np.zeros(image.shape[:2], bool)
-    mask[10:20, 10:30] = True
-    drawing = PromptDrawing(image, mask, True)
-    req = ValidationRequest(
+def _request(mask: np.ndarray, image: np.ndarray, **picture) -> ValidationRequest:
+    return ValidationRequest(
         scene=Scene(image=image),
         instruction="put it here",
         analysis=InstructionAnalysis(),
         ellipses=[],
         mask=mask,
-        visual_prompt=drawing,
         overlap=mask,
+        **picture,
     )
+
+
+def test_a_request_reads_its_drawing_as_an_array():
+    image = _image(2)
+    mask = np.zeros(image.shape[:2], bool)
+    mask[10:20, 10:30] = True
+    drawing = PromptDrawing(image, mask, True)
+    req = _request(mask, image, visual_prompt=drawing)
     assert not drawing.drawn
     assert isinstance(req.visual_prompt, np.ndarray) and drawing.drawn
     assert np.array_equal(req.visual_prompt, vp.make_visual_prompt(image, mask)[0])
-    plain = ValidationRequest(
-        scene=Scene(image=image),
-        instruction="x",
-        analysis=InstructionAnalysis(),
-        ellipses=[],
-        mask=mask,
-        visual_prompt=image,
-        overlap=mask,
-    )
-    assert plain.visual_prompt is image
+    assert _request(mask, image, visual_prompt=image).visual_prompt is image
     with pytest.raises(TypeError):  # still a required field
-        ValidationRequest(  # type: ignore[call-arg]
-            scene=Scene(image=image),
-            instruction="x",
-            analysis=InstructionAnalysis(),
-            ellipses=[],
-            mask=mask,
-            overlap=mask,
-        )
+        _request(mask, image)
 
 
 def test_the_tint_table_gives_the_float_formula_bit_for_bit():

@@ -51,17 +51,6 @@ SIZE_CASES = [
     ("put it below the larger of the bears", "below:2"),
 ]
 
-
-@pytest.mark.parametrize("text, expected", SIZE_CASES)
-def test_a_size_of_a_plural(text, expected):
-    assert program(text, "0005") == canonical(expected)
-
-
-@pytest.mark.parametrize("text, expected", CASES)
-def test_fourth_round_phrasings(text, expected):
-    assert program(text, "0004") == canonical(expected)
-
-
 # scene p001 (pixels only): bowl #1, container #2, blocks #3 #9, cube #4, rings #5 #8,
 # cylinder #6, disk #7
 SHAPE_CASES = [
@@ -73,7 +62,13 @@ SHAPE_CASES = [
     ("put it near the cube-like thing", "near:3+4+9"),
 ]
 
+ALL = (
+    [("0004", t, e) for t, e in CASES]
+    + [("0005", t, e) for t, e in SIZE_CASES]
+    + [("p001", t, e) for t, e in SHAPE_CASES]
+)
 
-@pytest.mark.parametrize("text, expected", SHAPE_CASES)
-def test_shape_words(text, expected):
-    assert program(text, "p001") == canonical(expected)
+
+@pytest.mark.parametrize("scene, text, expected", ALL)
+def test_fourth_round_phrasings(scene, text, expected):
+    assert program(text, scene) == canonical(expected)

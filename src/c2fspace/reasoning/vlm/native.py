@@ -96,9 +96,7 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
             out.form = "molmo"
             return out
     if "qwen2" in forms:
-        for m in _QWEN2_BOX.finditer(s):
-            x1, y1, x2, y2 = (float(v) for v in m.groups())
-            out.boxes.append(_box(frame.order(x1, y1), frame.order(x2, y2)))
+        _text_boxes(_QWEN2_BOX.finditer(s), frame, out)
         if out:
             out.form = "qwen2"
             return out
@@ -117,12 +115,17 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
             out.form = "internvl"
             return out
     if "qwen" in forms:
-        for m in _PLAIN_BOX.finditer(s):
-            x1, y1, x2, y2 = (float(v) for v in m.groups())
-            out.boxes.append(_box(frame.order(x1, y1), frame.order(x2, y2)))
+        _text_boxes(_PLAIN_BOX.finditer(s), frame, out)
         if out:
             out.form = "qwen-text"
     return out
+
+
+def _text_boxes(matches: Any, frame: CoordinateFrame, out: NativeAnswer) -> None:
+    """Append the boxes of regex matches whose four groups are x1, y1, x2, y2."""
+    for m in matches:
+        x1, y1, x2, y2 = (float(v) for v in m.groups())
+        out.boxes.append(_box(frame.order(x1, y1), frame.order(x2, y2)))
 
 
 def _box(p: tuple[float, float], q: tuple[float, float]) -> tuple[float, float, float, float]:
