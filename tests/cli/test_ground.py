@@ -200,3 +200,28 @@ def test_ground_workspace_and_the_moved_objects_placement(scene_dir, capsys):
         ]
     )
     assert rc != 0 and "workspace" in capsys.readouterr().err
+
+
+def test_ground_says_how_it_read_a_typing_slip(scene_dir, capsys):
+    out = scene_dir / "slip"
+    rc = main(
+        [
+            "ground",
+            str(scene_dir / "s0-photo.png"),
+            "put it rigth of the mgu",
+            "--objects",
+            str(scene_dir / "s0.json"),
+            "--no-refine",
+            "--out",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert "understood: read 'rigth' as 'right'; read 'mgu' as 'mug'" in printed
+    trace = json.loads((out / "trace.json").read_text())
+    assert trace["coarse"]["backend_info"]["spelling"] == [
+        "read 'rigth' as 'right'",
+        "read 'mgu' as 'mug'",
+    ]
+    assert load_mask(out / "mask.png")[:, 60:].any()  # right of the mug

@@ -265,6 +265,9 @@ def run_ground(
         f"{'refined' if refine else 'region'}: {int(region.mask.sum())} px -> {out / 'mask.png'}"
     )
     lines.append(f"status: {region.status}")
+    info = (region.coarse.trace or {}).get("backend_info", {}) if region.coarse else {}
+    if info.get("spelling"):  # the reasoner read a typing slip as a known word
+        lines.append("understood: " + "; ".join(info["spelling"]))
     extra: dict[str, Any] = {}
     scores: dict[str, Any] = {}
     if gt_mask is not None:
