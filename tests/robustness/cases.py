@@ -299,6 +299,12 @@ def _both(*setups: Callable) -> Callable:
 OK_OUT = _exists("out/mask.png")
 _img_case("image-missing", None, 1, r"not found|No such file|does not exist")
 _img_case("image-empty", write("img.png", b""), 1, r"cannot read image|empty|not an image")
+_img_case(
+    "image-folder",
+    lambda tmp, bench: (tmp / "img.png").mkdir(),
+    1,
+    r"is a folder, not an image",
+)
 _img_case("image-text", write("img.png", "hello"), 1, r"cannot read image")
 _img_case("image-truncated", truncated_png, 1, r"cannot read image|truncated")
 _img_case("image-over-limit", huge_png, 1, r"100 Mpx limit")

@@ -277,6 +277,8 @@ def load_image(path: str | os.PathLike) -> np.ndarray:
     from PIL import Image, UnidentifiedImageError
 
     path = Path(path)
+    if path.is_dir():
+        raise SceneError(f"{path} is a folder, not an image: give the path of a PNG or JPEG file")
     if not path.is_file():
         raise SceneError(f"image not found: {path}")
     try:

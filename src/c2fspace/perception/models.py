@@ -199,12 +199,20 @@ def _not_found_message(what: str, model_id: str, exc: BaseException) -> str:
 
 @contextmanager
 def _quiet_loading(transformers: Any):
-    """Hide transformers' per-load weight progress bar; our own CLI reports progress."""
+    """Hide transformers' per-load weight progress bar (our own CLI reports progress) and
+    huggingface_hub's warning per failed request ("... thrown while requesting HEAD
+    ..."): when the weights cannot be had, our one error line says why and what to do."""
+    import logging as std_logging
+
     logging = transformers.utils.logging
     was_enabled = logging.is_progress_bar_enabled()
     logging.disable_progress_bar()
+    hub_logger = std_logging.getLogger("huggingface_hub")
+    hub_level = hub_logger.level
+    hub_logger.setLevel(std_logging.ERROR)
     try:
         yield
     finally:
+        hub_logger.setLevel(hub_level)
         if was_enabled:
             logging.enable_progress_bar()
