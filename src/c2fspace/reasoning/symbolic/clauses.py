@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.cursor import (
     BARE_DIRECTIONS,
     CONJ,
@@ -120,6 +121,17 @@ class ClauseParser(Cursor):
                 c = self.along(start, along, target, d)
                 if c is not None:
                     return c
+            elif along is not None and self.peek() in ("toward", "towards"):
+                # "toward the bottom of the image from the peg" is a direction from the
+                # peg; "towards the left of the tray" (no start) the tray's left
+                save = self.i
+                try:
+                    c = self.along(start, along, target, d)
+                except ParseError:
+                    c = None
+                if c is not None:
+                    return c
+                self.i = save
             if rel is not None:
                 c = self.relation_clause(start, rel, d)
                 if c is not None:
