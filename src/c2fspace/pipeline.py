@@ -106,6 +106,7 @@ class Grounder:
         reasoner: CoarseStage,
         refiner: FineStage | None = None,
         perception: Perception | None = None,
+        estimate_workspace: bool = True,
     ) -> None:
         if not isinstance(reasoner, CoarseStage):
             raise TypeError(
@@ -124,6 +125,9 @@ class Grounder:
         self.reasoner = reasoner
         self.refiner = refiner
         self.perception = perception
+        #: without a workspace, find the table in the picture (core.workspace); the
+        #: whole image stays the workspace when the table is not clearly a part of it
+        self.estimate_workspace = bool(estimate_workspace)
 
     # ------------------------------------------------------------------ builders
     @classmethod
@@ -243,7 +247,10 @@ class Grounder:
                 or a :class:`Scene`. ``None`` runs perception (Grounded-SAM, labelled
                 with the instruction's object phrases).
             workspace: bool (H, W), the table or reachable area; the region and the
-                placement never leave it. ``None``: the scene's, else the whole image.
+                placement never leave it. ``None``: the scene's, else the table found
+                in the picture (:func:`~c2fspace.core.workspace.estimate_table`, when
+                ``estimate_workspace`` and the table is clearly a part of the picture),
+                else the whole image. The trace's ``workspace`` says which.
             footprint: bool (h, w) footprint of the object to place (any position; only
                 its shape matters). ``None``: the moved object's mask, when the
                 instruction names an object in the scene.
@@ -285,6 +292,20 @@ class Grounder:
             trace["perception"] = perception_trace
         else:
             obj_list = as_objects(objects, img.shape[:2])
+        source = "given" if workspace is not None else "whole image"
+        if workspace is None and self.estimate_workspace:
+            from c2fspace.core.workspace import estimate_table
+
+            union = np.zeros(img.shape[:2], dtype=bool)
+            for o in obj_list:
+                union |= o.mask
+            workspace = estimate_table(img, union)
+            if workspace is not None:
+                source = "estimated table"
+        trace["workspace"] = {
+            "source": source,
+            "share": None if workspace is None else round(float(np.mean(workspace)), 4),
+        }
         scene = Scene(image=img, objects=obj_list, id=scene_id, meta=meta, workspace=workspace)
         moved = _moved_object(instruction, scene)
         trace["moved_object"] = moved.to_dict() if moved is not None else None

@@ -225,3 +225,23 @@ def test_ground_says_how_it_read_a_typing_slip(scene_dir, capsys):
         "read 'mgu' as 'mug'",
     ]
     assert load_mask(out / "mask.png")[:, 60:].any()  # right of the mug
+
+
+def test_ground_whole_image_turns_the_table_estimate_off(scene_dir, capsys):
+    out = scene_dir / "whole"
+    rc = main(
+        [
+            "ground",
+            str(scene_dir / "s0-photo.png"),
+            "above the mug",
+            "--objects",
+            str(scene_dir / "s0.json"),
+            "--no-refine",
+            "--whole-image",
+            "--out",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    trace = json.loads((out / "trace.json").read_text())
+    assert trace["workspace"] == {"source": "whole image", "share": None}

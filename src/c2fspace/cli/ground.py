@@ -79,7 +79,13 @@ def ground(
         "--workspace",
         help="Workspace mask PNG (0/255, the image's size): the table or reachable area. "
         "The region and the placement never leave it (default: the scene JSON's "
-        "workspace, else the whole image).",
+        "workspace, else the table when the picture clearly shows one inside a larger "
+        "view, else the whole image).",
+    ),
+    whole_image: bool = typer.Option(
+        False,
+        "--whole-image",
+        help="Without a workspace, ground over the whole picture instead of the table found in it.",
     ),
     depth: Path | None = typer.Option(
         None, "--depth", help="Depth image (.npy, metres, (H, W)) to lift the pose to the world."
@@ -113,6 +119,7 @@ def ground(
         depth=depth,
         camera=camera,
         workspace=workspace,
+        whole_image=whole_image,
     )
     summary = run_ground(inputs, config, out)
     from rich.console import Console
@@ -173,7 +180,8 @@ class GroundInputs:
         depth, camera: a depth image (.npy, metres, (H, W)) and a camera JSON that
             lift the placement to the world; both or neither.
         workspace: a workspace mask PNG (0/255, the image's size); ``None``: the scene
-            JSON's workspace, else the whole image.
+            JSON's workspace, else the table found in the picture, else the whole image.
+        whole_image: without a workspace, do not look for the table.
     """
 
     image: Path
@@ -184,6 +192,7 @@ class GroundInputs:
     depth: Path | None = None
     camera: Path | None = None
     workspace: Path | None = None
+    whole_image: bool = False
 
     def __post_init__(self) -> None:
         if (self.depth is None) != (self.camera is None):
@@ -243,6 +252,8 @@ def run_ground(
 
     if grounder is None:
         grounder = Grounder.from_config(config)
+    if inputs.whole_image:
+        grounder.estimate_workspace = False
     region = grounder.ground(
         img, instruction, objects=obj_list, workspace=workspace, footprint=footprint
     )
