@@ -8,7 +8,8 @@ it is clearly a table seen inside a larger picture; otherwise ``None`` and the w
 image stays the workspace (the generated benchmark's tables fill the frame, so they
 are left alone).
 
-The steps, at the image's own resolution:
+The steps, on a copy whose long side is at most :data:`WORK_SIDE` pixels (area
+averaging; the mask is scaled back by nearest neighbour: about 3 ms at 640x480):
 
 1. the table's colour: the CIELAB median of a ring of pixels around the objects
    (2 % of the long side wide), where the table shows;
@@ -31,6 +32,8 @@ __all__ = ["estimate_table"]
 MIN_SHARE = 0.30
 MAX_SHARE = 0.97
 MIN_CONTRAST = 20.0
+#: the long side, pixels, the table is looked for at (the mask is scaled back)
+WORK_SIDE = 200
 
 
 def _lab(image: np.ndarray) -> np.ndarray:
@@ -70,9 +73,17 @@ def estimate_table(
     import cv2
 
     image = np.asarray(image)
-    obj = np.asarray(object_mask, dtype=bool)
-    if image.ndim != 3 or image.shape[:2] != obj.shape or min(obj.shape) < 16:
+    obj_full = np.asarray(object_mask, dtype=bool)
+    if image.ndim != 3 or image.shape[:2] != obj_full.shape or min(obj_full.shape) < 16:
         return None
+    big_h, big_w = obj_full.shape
+    scale = min(1.0, WORK_SIDE / max(big_h, big_w))
+    if scale < 1.0:  # a table's outline needs no more than ~200 px across
+        size = (max(16, round(big_w * scale)), max(16, round(big_h * scale)))
+        image = cv2.resize(np.ascontiguousarray(image), size, interpolation=cv2.INTER_AREA)
+        obj = cv2.resize(obj_full.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST) > 0
+    else:
+        obj = obj_full
     h, w = obj.shape
     lab = _lab(image)
     k = max(3, int(0.02 * max(h, w)) | 1)
@@ -102,4 +113,10 @@ def estimate_table(
     if not just_in.any() or not just_out.any():
         return None
     contrast = float(np.linalg.norm(np.median(lab[just_in], 0) - np.median(lab[just_out], 0)))
-    return table if contrast >= min_contrast else None
+    if contrast < min_contrast:
+        return None
+    if table.shape != obj_full.shape:
+        table = (
+            cv2.resize(table.astype(np.uint8), (big_w, big_h), interpolation=cv2.INTER_NEAREST) > 0
+        )
+    return table
