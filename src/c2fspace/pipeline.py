@@ -16,6 +16,7 @@ The stages are imported lazily so that ``import c2fspace`` stays light.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Sequence
@@ -292,21 +293,19 @@ class Grounder:
             trace["perception"] = perception_trace
         else:
             obj_list = as_objects(objects, img.shape[:2])
+        scene = Scene(image=img, objects=obj_list, id=scene_id, meta=meta, workspace=workspace)
         source = "given" if workspace is not None else "whole image"
         if workspace is None and self.estimate_workspace:
             from c2fspace.core.workspace import estimate_table
 
-            union = np.zeros(img.shape[:2], dtype=bool)
-            for o in obj_list:
-                union |= o.mask
-            workspace = estimate_table(img, union)
-            if workspace is not None:
+            table = estimate_table(img, scene.object_mask())
+            if table is not None:
+                scene = dataclasses.replace(scene, workspace=table)
                 source = "estimated table"
         trace["workspace"] = {
             "source": source,
-            "share": None if workspace is None else round(float(np.mean(workspace)), 4),
+            "share": None if scene.workspace is None else round(float(scene.workspace.mean()), 4),
         }
-        scene = Scene(image=img, objects=obj_list, id=scene_id, meta=meta, workspace=workspace)
         moved = _moved_object(instruction, scene)
         trace["moved_object"] = moved.to_dict() if moved is not None else None
 

@@ -9,7 +9,7 @@ image stays the workspace (the generated benchmark's tables fill the frame, so t
 are left alone).
 
 The steps, on a copy whose long side is at most :data:`WORK_SIDE` pixels (area
-averaging; the mask is scaled back by nearest neighbour: about 3 ms at 640x480):
+averaging; the mask is scaled back by nearest neighbour: about 8 ms at 640x480):
 
 1. the table's colour: the CIELAB median of a ring of pixels around the objects
    (2 % of the long side wide), where the table shows;
