@@ -11,6 +11,8 @@ from c2fspace.reasoning.symbolic.cursor import (
     IMAGE_NOUNS,
     IMAGE_SIDES,
     IMAGE_WORDS,
+    INVERSE_LEADS,
+    INVERSE_LINKS,
     ITS,
     OPPOSITE_END,
     PAST,
@@ -41,29 +43,6 @@ MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
 EDGE_WORDS = frozenset({"corner", "edge", "rim", "border", "perimeter", "side"})
 
 
-#: "so that the bowl is to its left": the clause that names the object first
-INVERSE_LEADS = (
-    ("so", "that"),
-    ("such", "that"),
-    ("in", "such", "a", "way", "that"),
-    ("so",),
-    ("where",),
-    ("with",),
-)
-#: the verbs between that object and the relation ("the bowl is / sits / ends up ...")
-INVERSE_LINKS = (
-    ("is",),
-    ("lies",),
-    ("sits",),
-    ("stands",),
-    ("ends", "up"),
-    ("will", "be"),
-    ("would", "be"),
-    ("can", "be", "seen"),
-    ("appears",),
-    ("stays",),
-    ("remains",),
-)
 #: the relation of the moved object to X when X has that relation to the moved object
 INVERSE = {"left": "right", "right": "left", "above": "below", "below": "above", "near": "near"}
 
@@ -175,30 +154,22 @@ class ClauseParser(Cursor):
                 return None
             start = self.i  # the segment's words start after the filler
 
-    def _accept_seq(self, options: tuple[tuple[str, ...], ...]) -> bool:
-        """Take the longest of ``options`` (token sequences) at the cursor."""
-        for seq in sorted(options, key=len, reverse=True):
-            if tuple(self.t[self.i : self.i + len(seq)]) == seq:
-                self.i += len(seq)
-                return True
-        return False
-
     def inverse_clause(self, start: int) -> Clause | None:
         """ "so that the bowl is to its left", "with the bowl on its right", "where the
         bowl is to the left of it": the moved object is on the *other* side of the bowl
         (right of it, left of it). None (the cursor unchanged) when the words are not that."""
         save = self.i
-        if not self._accept_seq(INVERSE_LEADS) or self.peek() in ("it", "its", None):
+        if self.take(INVERSE_LEADS) is None or self.peek() in ("it", "its", None):
             self.i = save
             return None
         try:
             ref = self.reference(required=False)
-        except Exception:  # noqa: BLE001 - not a reference here: not this form
+        except ParseError:  # not a reference here: not this form
             ref = None
         if ref is None or ref.noun == "table":
             self.i = save
             return None
-        self._accept_seq(INVERSE_LINKS)
+        self.take(INVERSE_LINKS)
         relation: str | None = None
         its = self.match(ITS)
         if its is not None:  # "to its left"
