@@ -60,16 +60,24 @@ def _strings(value: Any) -> Iterable[str]:
             yield from _strings(v)
 
 
+def _words_of(texts: Iterable[str]) -> set[str]:
+    """The letter tokens of ``texts`` (template slots such as ``{side}`` are not words)."""
+    return {
+        t
+        for text in texts
+        for piece in re.split(r"[{}]", text)
+        for t in tokenize(piece)
+        if t.isalpha()
+    }
+
+
 @cache
 def _table_words() -> frozenset[str]:
     """The tokens of every phrase in ``words.json`` and of every named colour."""
     from c2fspace.reasoning.symbolic.colours import colour_phrases
     from c2fspace.reasoning.symbolic.words import load_words
 
-    words: set[str] = set()
-    for text in _strings(load_words()):
-        for piece in re.split(r"[{}]", text):  # template slots are not words
-            words.update(t for t in tokenize(piece) if t.isalpha())
+    words = _words_of(_strings(load_words()))
     for phrase in colour_phrases():
         words.update(phrase)
     return frozenset(words)
@@ -77,7 +85,7 @@ def _table_words() -> frozenset[str]:
 
 def known_words(labels: Iterable[str] = ()) -> frozenset[str]:
     """The words the parser knows: its tables', the colour names' and ``labels``'."""
-    extra = {t for label in labels for t in tokenize(label) if t.isalpha()}
+    extra = _words_of(labels)
     base = _table_words()
     return base | extra if extra else base
 
@@ -131,12 +139,8 @@ def _table_core() -> frozenset[str]:
     from c2fspace.reasoning.symbolic.words import load_words
 
     data = load_words()
-    words: set[str] = set()
-    for name in ("relations", "along", "proximity", "bare_directions", "nouns", "colours"):
-        for text in _strings(data.get(name, [])):
-            for piece in re.split(r"[{}]", text):
-                words.update(t for t in tokenize(piece) if t.isalpha())
-    return frozenset(words)
+    names = ("relations", "along", "proximity", "bare_directions", "nouns", "colours")
+    return frozenset(_words_of(t for name in names for t in _strings(data.get(name, []))))
 
 
 def _plural_of_known(word: str, known: frozenset[str]) -> bool:
@@ -151,7 +155,7 @@ def correct_spelling(text: str, labels: Iterable[str] = ()) -> tuple[str, tuple[
     one edit away (see the module docstring), and the corrections made (empty: none)."""
     labels = list(labels)
     known = known_words(labels)
-    core = _table_core() | {t for label in labels for t in tokenize(label) if t.isalpha()}
+    core = _table_core() | _words_of(labels)
     made: list[Correction] = []
 
     def fix(m: re.Match[str]) -> str:
