@@ -72,20 +72,26 @@ def test_ground_writes_masks_prompts_trace_and_figure(scene_dir, weights, capsys
     assert set(trace["placement"]["pixel"]) >= {"x", "y", "theta", "score"}
 
 
-def test_ground_on_an_image_with_objects_and_no_refine(scene_dir, capsys):
-    out = scene_dir / "plain"
-    rc = main(
+def _ground_with_objects(scene_dir: Path, out: Path, instruction: str, *extra: str) -> int:
+    """``c2fspace ground`` on the scene's photo with its objects and no refinement."""
+    return main(
         [
             "ground",
             str(scene_dir / "s0-photo.png"),
-            "above the mug",
+            instruction,
             "--objects",
             str(scene_dir / "s0.json"),
             "--no-refine",
+            *extra,
             "--out",
             str(out),
         ]
     )
+
+
+def test_ground_on_an_image_with_objects_and_no_refine(scene_dir, capsys):
+    out = scene_dir / "plain"
+    rc = _ground_with_objects(scene_dir, out, "above the mug")
     assert rc == 0
     trace = json.loads((out / "trace.json").read_text())
     assert trace["fine"] == {"refined": False}
@@ -204,18 +210,7 @@ def test_ground_workspace_and_the_moved_objects_placement(scene_dir, capsys):
 
 def test_ground_says_how_it_read_a_typing_slip(scene_dir, capsys):
     out = scene_dir / "slip"
-    rc = main(
-        [
-            "ground",
-            str(scene_dir / "s0-photo.png"),
-            "put it rigth of the mgu",
-            "--objects",
-            str(scene_dir / "s0.json"),
-            "--no-refine",
-            "--out",
-            str(out),
-        ]
-    )
+    rc = _ground_with_objects(scene_dir, out, "put it rigth of the mgu")
     assert rc == 0
     printed = capsys.readouterr().out
     assert "understood: read 'rigth' as 'right'; read 'mgu' as 'mug'" in printed
@@ -229,19 +224,7 @@ def test_ground_says_how_it_read_a_typing_slip(scene_dir, capsys):
 
 def test_ground_whole_image_turns_the_table_estimate_off(scene_dir, capsys):
     out = scene_dir / "whole"
-    rc = main(
-        [
-            "ground",
-            str(scene_dir / "s0-photo.png"),
-            "above the mug",
-            "--objects",
-            str(scene_dir / "s0.json"),
-            "--no-refine",
-            "--whole-image",
-            "--out",
-            str(out),
-        ]
-    )
+    rc = _ground_with_objects(scene_dir, out, "above the mug", "--whole-image")
     assert rc == 0
     trace = json.loads((out / "trace.json").read_text())
     assert trace["workspace"] == {"source": "whole image", "share": None}
