@@ -105,6 +105,23 @@ def scene_with(objects: object, *, label_image: str = "copy") -> Callable:
     return setup
 
 
+def _remove(name: str) -> Callable[[Path, Path], None]:
+    return lambda tmp, bench: (tmp / name).unlink()
+
+
+def _edit_json(name: str, change: Callable[[dict], None]) -> Callable[[Path, Path], None]:
+    def setup(tmp: Path, bench: Path) -> None:
+        doc = json.loads((tmp / name).read_text())
+        change(doc)
+        (tmp / name).write_text(json.dumps(doc))
+
+    return setup
+
+
+def _pop(key: str) -> Callable[[dict], None]:
+    return lambda doc: doc.pop(key)
+
+
 def _set(i: int, key: str, value: object) -> Callable:
     def change(objs: list) -> list:
         objs[i][key] = value
@@ -349,6 +366,8 @@ for iid, text, rc, expect in [
     ("above", "above the red cylinder", 0, r"wrote"),
     ("upper-case", "LEFT OF THE TRAY", 0, r"wrote"),
     ("long", "left of the tray " * 300, 0, r"wrote"),
+    ("emoji-inside", "put it \U0001f449 left of the tray \U0001f37d", 0, r"wrote"),
+    ("control-character", "left of\x01 the tray", 0, r"wrote"),
 ]:
     case(f"instruction-{iid}", "instructions", (*G, "{scene}", text, *FAST), rc, expect)
 
@@ -376,6 +395,10 @@ for sid, setup, rc, expect in [
     ("labels-wrong-size", scene_with(_A, label_image="small"), 1, r"size|shape|\(H, W\)"),
     ("labels-rgb", scene_with(_A, label_image="rgb"), 1, r"label|channel|RGB|uint16|single"),
     ("labels-missing", scene_with(_A, label_image="none"), 1, r"not found|missing|objects.png"),
+    ("no-image-beside", _both(scene_with(_A), _remove("obj.png")), 0, r"wrote"),
+    ("no-objects-key", _both(scene_with(_A), _edit_json("obj.json", _pop("objects"))), 1,
+     r"lists no objects"),
+    ("objects-empty", scene_with([]), 1, r"lists no objects"),
 ]:
     case(
         f"scene-{sid}",
@@ -740,6 +763,8 @@ def verdict(c: Case, rc: int, out: str, err: str, tmp: Path) -> str | None:
     if rc == 0:
         if not re.search(c.expect, out):
             return f"stdout lacks /{c.expect}/: {out[-400:]!r}"
+        if "Warning" in err:
+            return f"a warning on stderr: {err[-600:]!r}"
     elif rc == 2:  # click's usage error: Usage: ... / Error: ...
         if "Error" not in err or not re.search(c.expect, err):
             return f"usage error lacks /{c.expect}/: {err!r}"

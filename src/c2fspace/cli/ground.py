@@ -229,11 +229,14 @@ def run_ground(
         img = load_image(image)
     obj_list = None
     if inputs.objects is not None:
-        given = load_scene(inputs.objects)
-        if given.shape != img.shape[:2]:
+        try:
+            given = load_scene(inputs.objects, image=img)
+        except SceneError as exc:
+            raise SceneError(f"--objects: {exc}") from exc
+        if not given.objects:
             raise SceneError(
-                f"--objects scene {inputs.objects} is {given.shape} (H, W) but the image "
-                f"is {img.shape[:2]}"
+                f"--objects {inputs.objects} lists no objects; give a scene JSON with an "
+                '"objects" list, or leave --objects out to detect them'
             )
         obj_list = as_objects(given, img.shape[:2])
     elif scene is not None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import textwrap
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -83,7 +84,7 @@ def result_figure(
     ax = fig.add_subplot(1, 1, 1)
     ax.imshow(overlay_regions(image, coarse, refined, gt))
     ax.set_axis_off()
-    title = "\n".join(textwrap.wrap(f'"{instruction}"', 70))
+    title = _title(instruction)
     if subtitle:
         title += f"\n{subtitle}"
     ax.set_title(title, fontsize=10)
@@ -108,12 +109,32 @@ def result_figure(
     return fig
 
 
+_TITLE_WIDTH = 70
+_TITLE_LINES = 4
+
+
+def _title(instruction: str) -> str:
+    """The instruction quoted as a title: control characters dropped, wrapped at
+    70 characters and cut to 4 lines (an ellipsis marks the cut)."""
+    text = "".join(ch if ch.isprintable() else " " for ch in instruction)
+    lines = textwrap.wrap(f'"{" ".join(text.split())}"', _TITLE_WIDTH)
+    if len(lines) > _TITLE_LINES:
+        lines = lines[:_TITLE_LINES]
+        lines[-1] = lines[-1][: _TITLE_WIDTH - 1] + "\u2026"
+    return "\n".join(lines)
+
+
 def save_result_figure(path: str | os.PathLike, *args, **kwargs) -> Path:
-    """Render :func:`result_figure` to a PNG file and return its path."""
+    """Render :func:`result_figure` to a PNG file and return its path.
+
+    Characters the figure font has no glyph for (emoji, some scripts) are drawn
+    as empty boxes, without matplotlib's warning for each."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig = result_figure(*args, **kwargs)
-    fig.savefig(path, format="png", metadata={"Software": None})
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"Glyph \d+ .*missing from", category=UserWarning)
+        fig = result_figure(*args, **kwargs)
+        fig.savefig(path, format="png", metadata={"Software": None})
     return path
 
 

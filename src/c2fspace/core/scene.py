@@ -373,12 +373,15 @@ def save_scene(scene: Scene, directory: str | os.PathLike, scene_id: str | None 
     return json_path
 
 
-def load_scene(path: str | os.PathLike) -> Scene:
+def load_scene(path: str | os.PathLike, image: np.ndarray | None = None) -> Scene:
     """Read a scene written by :func:`save_scene` (or by hand in the same format).
 
-    ``path`` is the scene JSON (``scenes/<id>.json``) or its stem; the image and
-    label image are found beside it. Objects listed in the JSON but absent from
-    the label image get an empty mask, which is an error.
+    ``path`` is the scene JSON (``scenes/<id>.json``) or its stem; the label image
+    (and the image, unless ``image`` is given) are found beside it. ``image``: the
+    scene's RGB image (H, W, 3) uint8 when it was read from elsewhere (``ground
+    IMAGE --objects SCENE.json``); the JSON and the label image must then be its
+    size. Objects listed in the JSON but absent from the label image get an empty
+    mask, which is an error.
     """
     path = Path(path)
     if path.suffix != ".json":
@@ -393,7 +396,12 @@ def load_scene(path: str | os.PathLike) -> Scene:
 
     doc = parse_scene_document(raw, str(path))
     sid = path.name[: -len(".json")]
-    image = load_image(path.with_name(f"{sid}.png"))
+    if image is None:
+        image = load_image(path.with_name(f"{sid}.png"))
+    elif None not in (doc.height, doc.width) and (doc.height, doc.width) != image.shape[:2]:
+        raise SceneError(
+            f"{path} is {(doc.height, doc.width)} (H, W) but the image is {tuple(image.shape[:2])}"
+        )
     objects: list[SceneObject] = []
     if doc.objects:
         labels = _load_label_image(path.with_name(f"{sid}.objects.png"), image.shape[:2])
