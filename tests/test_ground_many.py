@@ -63,3 +63,29 @@ def test_refiner_threads_come_from_the_config(weights):
     assert Grounder.default(weights=weights).refiner.threads == 1
     with pytest.raises(ConfigError, match="threads"):
         RefinerConfig(threads=0)
+
+
+def test_ground_many_refuses_a_single_string_and_passes_the_workspace(weights):
+    scene = _scene()
+    grounder = Grounder.default(weights=weights)
+    with pytest.raises(SceneError, match="list of strings"):
+        grounder.ground_many(scene, "place it left of the blue tray")
+    workspace = np.zeros((H, W), bool)
+    workspace[:, W // 2 :] = True
+    (region,) = grounder.ground_many(scene, INSTRUCTIONS[:1], workspace=workspace)
+    assert region.mask.any() and not region.mask[:, : W // 2].any()
+
+
+def test_objects_as_a_label_mapping_or_dicts_match_scene_objects(weights):
+    scene = _scene()
+    grounder = Grounder.default(weights=weights)
+    want = grounder.ground(scene.image, INSTRUCTIONS[1], objects=scene.objects).mask
+    by_label = {o.label: o.mask.astype(np.uint8) * 255 for o in scene.objects}
+    as_dicts = [{"mask": o.mask, "label": o.label, **o.attributes} for o in scene.objects]
+    for given in (by_label, as_dicts):
+        got = grounder.ground(scene.image, INSTRUCTIONS[1], objects=given).mask
+        np.testing.assert_array_equal(got, want)
+    with pytest.raises(SceneError, match='without a "mask"'):
+        grounder.ground(scene.image, INSTRUCTIONS[1], objects=[{"label": "tray"}])
+    with pytest.raises(SceneError, match="mask shape"):
+        grounder.ground(scene.image, INSTRUCTIONS[1], objects={"tray": np.ones((3, 3), bool)})

@@ -19,7 +19,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -52,7 +52,7 @@ __all__ = [
 ]
 
 ImageLike = np.ndarray | str | os.PathLike
-ObjectsLike = Sequence[SceneObject] | Scene | None
+ObjectsLike = Sequence[SceneObject] | Sequence[np.ndarray] | Mapping[str, np.ndarray] | Scene | None
 
 
 @runtime_checkable
@@ -365,6 +365,9 @@ class Grounder:
         instructions: Sequence[str],
         objects: ObjectsLike = None,
         max_workers: int = 1,
+        *,
+        workspace: np.ndarray | None = None,
+        footprint: np.ndarray | None = None,
     ) -> list[Region]:
         """Ground several instructions in one image, preparing the image once.
 
@@ -379,10 +382,15 @@ class Grounder:
             instructions: the spatial instructions.
             max_workers: instructions grounded at once in worker threads (> 1 pays
                 off when the coarse stage waits on a VLM).
+            workspace, footprint: as in :meth:`ground`, the same for every instruction.
 
         Returns:
             One :class:`Region` per instruction, in order.
         """
+        if isinstance(instructions, str | bytes):
+            raise SceneError(
+                "instructions must be a list of strings; for one instruction call ground()"
+            )
         instructions = list(instructions)
         if not instructions:
             return []
@@ -400,7 +408,9 @@ class Grounder:
         source = image if isinstance(image, Scene) else img
 
         def one(instruction: str) -> Region:
-            return self.ground(source, instruction, objects)
+            return self.ground(
+                source, instruction, objects, workspace=workspace, footprint=footprint
+            )
 
         if max_workers == 1 or len(instructions) == 1:
             return [one(i) for i in instructions]
@@ -557,21 +567,57 @@ def as_image(image: ImageLike) -> np.ndarray:
 
 
 def as_objects(objects: Any, shape: tuple[int, int]) -> list[SceneObject]:
-    """Normalise a Scene, a list of SceneObject or a list of bool (H, W) masks."""
+    """Normalise the objects a caller gives into a list of :class:`SceneObject`.
+
+    Accepted: a :class:`Scene`; a sequence of SceneObject, of (H, W) masks (bool, or
+    numbers where > 0 is the object) or of dicts ``{"mask": ..., "label": ...,
+    "id": ..., <attributes such as "color">}``; or a mapping ``{label: mask}``.
+    Objects without an id are numbered 1, 2, ... in order. Every mask must be
+    ``shape`` (H, W).
+    """
     if isinstance(objects, Scene):
         objects = objects.objects
+    if isinstance(objects, Mapping):
+        objects = [{"label": str(label), "mask": mask} for label, mask in objects.items()]
+    if isinstance(objects, str | bytes | np.ndarray):
+        raise SceneError(
+            f"objects must be a list of masks or SceneObjects, or a {{label: mask}} mapping, "
+            f"got a {type(objects).__name__}"
+        )
     out: list[SceneObject] = []
     for i, obj in enumerate(objects or []):
-        if isinstance(obj, np.ndarray):
+        if isinstance(obj, Mapping):
+            obj = _object_from_dict(obj, i)
+        elif isinstance(obj, np.ndarray):
             obj = SceneObject(mask=obj, id=i + 1)
         if not isinstance(obj, SceneObject):
-            raise SceneError(f"objects[{i}] is a {type(obj).__name__}, not a SceneObject or mask")
+            raise SceneError(
+                f"objects[{i}] is a {type(obj).__name__}, not a SceneObject, a mask or a "
+                'dict with a "mask"'
+            )
         if obj.mask.shape != tuple(shape):
             raise SceneError(
                 f"object {obj.describe()} has mask shape {obj.mask.shape}, expected {tuple(shape)}"
             )
         out.append(obj)
     return out
+
+
+def _object_from_dict(entry: Mapping[str, Any], i: int) -> SceneObject:
+    """``{"mask": (H, W), "label": str, "id": int, **attributes}`` as a SceneObject."""
+    if "mask" not in entry:
+        raise SceneError(f'objects[{i}] is a dict without a "mask" (keys: {", ".join(entry)})')
+    mask = np.asarray(entry["mask"])
+    if mask.ndim != 2 or not (mask.dtype == bool or np.issubdtype(mask.dtype, np.number)):
+        raise SceneError(f"objects[{i}]: the mask must be a 2-D (H, W) array, got {mask.shape}")
+    label = entry.get("label")
+    if label is not None and not isinstance(label, str):
+        raise SceneError(f"objects[{i}]: the label must be a string, got {label!r}")
+    oid = entry.get("id", i + 1)
+    if not isinstance(oid, int) or isinstance(oid, bool) or oid < 1:
+        raise SceneError(f"objects[{i}]: the id must be a positive integer, got {oid!r}")
+    attrs = {k: v for k, v in entry.items() if k not in ("mask", "label", "id")}
+    return SceneObject(mask=mask > 0, label=label, attributes=attrs, id=oid)
 
 
 def _usage_delta(before: dict[str, Any], after: dict[str, Any]) -> dict[str, Any]:
