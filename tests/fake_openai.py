@@ -350,6 +350,27 @@ def family_answer(family: str, picture, target: tuple[float, float, float, float
     if family == "kimi":  # Kimi-VL: bbox_2d in 0-1 (MoonshotAI/Kimi-VL #56)
         box = [round(k(v, n, 1.0), 4) for v, n in ((x0, w), (y0, h), (x1, w), (y1, h))]
         return json.dumps([{"bbox_2d": box, "label": "target region"}])
+    if family in ("glm", "minicpm", "doubao", "cogvlm"):  # 0-1000 integers, each its own form
+        a0, b0, a1, b1 = (round(k(v, n)) for v, n in ((x0, w), (y0, h), (x1, w), (y1, h)))
+        if family == "glm":  # zai-org/GLM-V skills/glmv-grounding/SKILL.md
+            return f"The free area: <|begin_of_box|>[[{a0}, {b0}, {a1}, {b1}]]<|end_of_box|>"
+        if family == "minicpm":  # OpenBMB/MiniCPM-V #772, #982
+            return f"<ref>target region</ref><box>{a0} {b0} {a1} {b1}</box>"
+        if family == "doubao":
+            return f"<bbox>{a0} {b0} {a1} {b1}</bbox>"
+        return f"The target region is at [[{a0:03d},{b0:03d},{a1:03d},{b1:03d}]]."  # CogVLM
+    if family == "deepseek":  # DeepSeek-VL2: <|det|>, 0-999 (supervision from_deepseek_vl_2)
+        box = [round(k(v, n, 999.0)) for v, n in ((x0, w), (y0, h), (x1, w), (y1, h))]
+        return f"<|ref|>target region<|/ref|><|det|>[{box}]<|/det|>".replace("'", "")
+    if family == "paligemma":  # y1, x1, y2, x2 in 1/1024 bins (supervision from_paligemma)
+        locs = [round(k(v, n, 1024.0)) for v, n in ((y0, h), (x0, w), (y1, h), (x1, w))]
+        return "".join(f"<loc{v:04d}>" for v in locs) + " target region"
+    if family == "florence":  # Florence-2: <loc_x1><loc_y1>.. in 1/1000 bins
+        locs = [round(k(v, n)) for v, n in ((x0, w), (y0, h), (x1, w), (y1, h))]
+        return "target region" + "".join(f"<loc_{v}>" for v in locs)
+    if family == "llava":  # LLaVA: a box as fractions of the picture
+        box = [round(k(v, n, 1.0), 3) for v, n in ((x0, w), (y0, h), (x1, w), (y1, h))]
+        return f"The target region is {box}."
     if family == "molmo":
         cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
         pts = [(x0, cy), (x1, cy), (cx, y0), (cx, y1)]

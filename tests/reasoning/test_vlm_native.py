@@ -89,3 +89,56 @@ def test_native_answers_become_ellipses_and_points_in_original_pixels():
         ("qwen",),
     )
     assert pts.tolist() == [pytest.approx([828, 472])]  # the box's centre
+
+
+# zai-org/GLM-V skills/glmv-grounding/SKILL.md: boxes [[x1, y1, x2, y2], ...] in the answer box
+GLM_BOXES = "<|begin_of_box|>[[100, 200, 300, 400], [500, 600, 700, 800]]<|end_of_box|>"
+GLM_POINTS = "<|begin_of_box|>[[250, 300]]<|end_of_box|>"
+# DeepSeek-VL2 grounding (as roboflow/supervision's tests quote it)
+DEEPSEEK = "<|ref|>cat<|/ref|><|det|>[[100, 200, 300, 400]]<|/det|>"
+# MiniCPM-V (OpenBMB/MiniCPM-V #982) and Doubao's <bbox>
+MINICPM = "<ref>book</ref><box>120 80 460 390</box>"
+MINICPM_POINT = "<point>512 300</point>"
+DOUBAO = "<bbox>12 34 560 780</bbox>"
+# PaliGemma detection: y1 x1 y2 x2 in 1/1024 bins, then the label
+PALIGEMMA = "<loc0256><loc0128><loc0768><loc0512> cat ; <loc0010><loc0020><loc0030><loc0040> dog"
+FLORENCE = "a cat<loc_100><loc_200><loc_300><loc_400>"
+LLAVA = "The mug is at [0.12, 0.34, 0.56, 0.78]."
+
+
+def test_glm_deepseek_minicpm_doubao_boxes_are_x_first():
+    f1000 = parse_frame("0-1000")
+    assert parse_native(GLM_BOXES, ("glm",), f1000).boxes == [
+        (100, 200, 300, 400),
+        (500, 600, 700, 800),
+    ]
+    glm = parse_native(GLM_POINTS, ("glm",), f1000)
+    assert glm.points == [(250, 300)] and not glm.boxes
+    assert parse_native(DEEPSEEK, ("deepseek",), parse_frame("0-999")).boxes == [
+        (100, 200, 300, 400)
+    ]
+    assert parse_native(MINICPM, ("tagged",), f1000).boxes == [(120, 80, 460, 390)]
+    assert parse_native(MINICPM_POINT, ("tagged",), f1000).points == [(512, 300)]
+    assert parse_native(DOUBAO, ("tagged",), f1000).boxes == [(12, 34, 560, 780)]
+    assert not parse_native(DEEPSEEK, ("glm", "tagged"), f1000)
+
+
+def test_location_tokens_paligemma_y_first_florence_x_first():
+    pali = parse_native(PALIGEMMA, ("paligemma",), parse_frame("0-1024:yx"))
+    assert pali.boxes == [(128, 256, 512, 768), (20, 10, 40, 30)]
+    assert parse_native(FLORENCE, ("florence",), parse_frame("0-1000")).boxes == [
+        (100, 200, 300, 400)
+    ]
+    # 1/1024 bins over a 1024 x 512 picture, no margins: bin 256 of x is pixel 256
+    layout = GridLayout(512, 1024, 0, 0, 512, 1024, step=0)
+    (e,) = parse_proposal(PALIGEMMA.split(" ;")[0], (512, 1024), "0-1024:yx", layout,
+                          forms=("paligemma",))  # fmt: skip
+    assert e.cx == pytest.approx(320, abs=1) and e.cy == pytest.approx(256, abs=1)
+
+
+def test_bare_lists_take_boxes_before_points_and_need_the_form():
+    frame = parse_frame("normalized")
+    assert parse_native(LLAVA, ("lists",), frame).boxes == [(0.12, 0.34, 0.56, 0.78)]
+    two = parse_native("from [10, 20] to [30, 40], box [1, 2, 3, 4]", ("lists",), frame)
+    assert two.boxes == [(1, 2, 3, 4)] and not two.points
+    assert not parse_native(LLAVA, ("qwen", "glm"), frame)

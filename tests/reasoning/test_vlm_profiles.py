@@ -48,6 +48,17 @@ MODELS = {
     "Qwen/Qwen2-VL-7B-Instruct": ("qwen2-vl", "qwen2"),
     "OpenGVLab/InternVL3-8B": ("internvl", "internvl"),
     "moonshotai/Kimi-VL-A3B-Instruct": ("kimi-vl", "kimi"),
+    "zai-org/GLM-4.5V": ("glm-v", "glm"),
+    "glm-4.1v-thinking-flash": ("glm-v", "glm"),
+    "deepseek-ai/deepseek-vl2-small": ("deepseek-vl", "deepseek"),
+    "openbmb/MiniCPM-V-4_5": ("minicpm-v", "minicpm"),
+    "minicpm-v:8b": ("minicpm-v", "minicpm"),  # Ollama's tag
+    "doubao-seed-1-6-vision-250815": ("doubao-vision", "doubao"),
+    "google/paligemma2-10b-mix-448": ("paligemma", "paligemma"),
+    "microsoft/Florence-2-large": ("florence-2", "florence"),
+    "THUDM/cogvlm2-llama3-chat-19B": ("cogvlm", "cogvlm"),
+    "llava:13b": ("llava", "llava"),
+    "llava-hf/llava-onevision-qwen2-7b-ov-hf": ("llava", "llava"),
     "my-local-vlm": ("generic", "pixel"),
 }
 TARGET = (430.0, 260.0, 60.0, 45.0)  # cx, cy, a, b: original pixels

@@ -38,7 +38,7 @@ __all__ = [
 
 FRAME_HELP = (
     "Frame the VLM answers in (default: the profile's): pixel (the grid's tick labels), "
-    "picture, normalized, 0-100, 0-1000, resized (the profile's server resize) or "
+    "picture, normalized, 0-100, 0-1000 (any 0-N), resized (the profile's server resize) or "
     "resized:WxH; add :yx for [y, x] answers (e.g. 0-1000:yx)."
 )
 

@@ -9,8 +9,9 @@ model sees:
 
 - ``"pixel"``: original-image pixels (x right, y down), as the grid's labels show.
 - ``"picture"``: pixels of the picture as sent (W x H including margins).
-- ``"normalized"`` (``"0-1"``), ``"0-100"``, ``"0-1000"``: 0 to 1, 100 or 1000 across
-  the picture's width and height (Molmo: 0-100; Gemini: 0-1000).
+- ``"normalized"`` (``"0-1"``), ``"0-100"``, ``"0-1000"``, or any ``"0-N"``: 0 to 1,
+  100, 1000 or N across the picture's width and height (Molmo: 0-100; Gemini, GLM-V,
+  MiniCPM-V: 0-1000; DeepSeek-VL2: 0-999; PaliGemma: 0-1024).
 - ``"resized"``: pixels of the picture after the server's own resize (Qwen2.5-VL's
   smart_resize); the size comes from the model profile at request time.
 - ``"resized:WxH"``: pixels of the picture resized to W x H (a fixed size).
@@ -43,11 +44,13 @@ FRAME_NAMES = (
     "normalized",
     "0-100",
     "0-1000",
+    "0-N",
     "resized",
     "resized:WxH",
 )
 _SCALES = {"normalized": 1.0, "0-1": 1.0, "0-100": 100.0, "0-1000": 1000.0}
 _ALIASES = {"norm1": "normalized", "norm100": "0-100", "norm1000": "0-1000"}  # older help text
+_SCALE = re.compile(r"^0\s*-\s*(\d+(?:\.\d+)?)$")
 _RESIZED = re.compile(r"^(?:resized:)?\s*(\d+)\s*[xX]\s*(\d+)$")
 
 
@@ -213,6 +216,10 @@ def parse_frame(name: str | CoordinateFrame) -> CoordinateFrame:
     if text in _SCALES:
         base = text if text != "0-1" else "normalized"
         return CoordinateFrame(base + tail, "scaled", _SCALES[text], axis_order=order)
+    m = _SCALE.match(text)
+    if m and float(m.group(1)) > 0:
+        scale = float(m.group(1))
+        return CoordinateFrame(f"0-{scale:g}{tail}", "scaled", scale, axis_order=order)
     if text in ("resized", "resized:auto", "server"):
         return CoordinateFrame("resized" + tail, "resized", axis_order=order)
     m = _RESIZED.match(text)

@@ -17,6 +17,20 @@ documentation (sources in :mod:`.profiles`):
 - ``"internvl"``: ``<ref>..</ref><box>[[x1, y1, x2, y2], ...]</box>``, 0-1000 over the
   image (InternVL's chat data format, "Grounding / Detection Data"; OpenGVLab/InternVL
   issues #227 and #1016).
+- ``"glm"``: GLM-V's answer box ``<|begin_of_box|>[[x1, y1, x2, y2], ...]<|end_of_box|>``
+  (points ``[[x, y], ...]``), 0-1000 over the image (zai-org/GLM-V
+  skills/glmv-grounding/SKILL.md);
+- ``"deepseek"``: DeepSeek-VL2 ``<|ref|>..<|/ref|><|det|>[[x1, y1, x2, y2], ...]<|/det|>``,
+  0-999 over the image (as roboflow/supervision's ``from_deepseek_vl_2`` reads it);
+- ``"tagged"``: MiniCPM-V's ``<box>x1 y1 x2 y2</box>`` and ``<point>x y</point>``, 0-1000
+  (OpenBMB/MiniCPM-V issues #185, #772 and #982), and Doubao / Seed-VL's
+  ``<bbox>x1 y1 x2 y2</bbox>``, 0-1000 (Volcano Engine's grounding convention);
+- ``"paligemma"``: ``<loc0256><loc0128><loc0768><loc0512> label``: y1, x1, y2, x2 in bins
+  of 1/1024 of the image (big_vision's PaliGemma README; supervision's ``from_paligemma``);
+- ``"florence"``: Florence-2's ``<loc_x1><loc_y1><loc_x2><loc_y2>``, 0-999 bins of
+  1/1000 (supervision's ``from_florence_2``);
+- ``"lists"``: bare lists ``[x1, y1, x2, y2]`` (or ``[x, y]``) anywhere in the text, as
+  LLaVA (0-1) and CogVLM (0-1000, ``[[x0,y0,x1,y1]]``) write boxes.
 
 Numbers come back in the model's frame as written, pairs already put in (x, y)
 order by ``frame.order``; :mod:`.wire` converts them to original pixels.
@@ -34,7 +48,19 @@ from c2fspace.reasoning.vlm.frames import CoordinateFrame
 
 __all__ = ["NativeAnswer", "parse_native", "NATIVE_FORMS"]
 
-NATIVE_FORMS = ("qwen", "gemini", "molmo", "qwen2", "internvl")
+NATIVE_FORMS = (
+    "qwen",
+    "gemini",
+    "molmo",
+    "qwen2",
+    "internvl",
+    "glm",
+    "deepseek",
+    "tagged",
+    "paligemma",
+    "florence",
+    "lists",
+)
 _BOX_KEYS = {"qwen": ("bbox_2d", "bbox"), "gemini": ("box_2d",)}
 _POINT_KEYS = {"qwen": ("point_2d",), "gemini": ("point",)}
 _MOLMO_PAIR = re.compile(r'x\d*="\s*([0-9]+(?:\.[0-9]+)?)"\s+y\d*="\s*([0-9]+(?:\.[0-9]+)?)"')
@@ -60,6 +86,23 @@ _QWEN2_BOX = re.compile(
 )
 #: InternVL: <box>[[x1, y1, x2, y2], ...]</box>
 _INTERNVL_BOX = re.compile(r"<box>\s*(\[.*?\])\s*</box>", re.IGNORECASE | re.DOTALL)
+_NUM = r"(-?\d+(?:\.\d+)?)"
+#: a bare list of 2 or 4 numbers: [x, y] or [x1, y1, x2, y2]
+_LIST = re.compile(
+    r"\[\s*" + _NUM + r"\s*,\s*" + _NUM + r"(?:\s*,\s*" + _NUM + r"\s*,\s*" + _NUM + r")?\s*\]"
+)
+_GLM_BOX = re.compile(r"<\|begin_of_box\|>(.*?)<\|end_of_box\|>", re.DOTALL)
+_DEEPSEEK_DET = re.compile(r"<\|det\|>(.*?)<\|/det\|>", re.DOTALL)
+_TAGGED_BOX = re.compile(
+    r"<(b?box)>\s*" + _NUM + r"[\s,]+" + _NUM + r"[\s,]+" + _NUM + r"[\s,]+" + _NUM
+    + r"\s*</?\1>",
+    re.IGNORECASE,
+)
+_TAGGED_POINT = re.compile(
+    r"<point>\s*" + _NUM + r"[\s,]+" + _NUM + r"\s*</?point>", re.IGNORECASE
+)
+_PALIGEMMA_LOC = re.compile(r"((?:<loc\d{4}>)+)")
+_FLORENCE_LOC = re.compile(r"((?:<loc_\d{1,4}>)+)")
 _FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
 _THINK = re.compile(r"<think>.*?(?:</think>|$)", re.DOTALL | re.IGNORECASE)
 
@@ -114,11 +157,73 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
         if out:
             out.form = "internvl"
             return out
+    if "glm" in forms:
+        for m in _GLM_BOX.finditer(s):
+            _list_boxes(m.group(1), frame, out)
+        if out:
+            out.form = "glm"
+            return out
+    if "deepseek" in forms:
+        for m in _DEEPSEEK_DET.finditer(s):
+            _list_boxes(m.group(1), frame, out)
+        if out:
+            out.form = "deepseek"
+            return out
+    if "tagged" in forms:
+        for m in _TAGGED_BOX.finditer(s):
+            x1, y1, x2, y2 = (float(v) for v in m.groups()[1:])
+            out.boxes.append(_box(frame.order(x1, y1), frame.order(x2, y2)))
+        if not out.boxes:
+            for m in _TAGGED_POINT.finditer(s):
+                out.points.append(frame.order(float(m.group(1)), float(m.group(2))))
+        if out:
+            out.form = "tagged"
+            return out
+    for form, pattern, token in (
+        ("paligemma", _PALIGEMMA_LOC, re.compile(r"<loc(\d{4})>")),
+        ("florence", _FLORENCE_LOC, re.compile(r"<loc_(\d{1,4})>")),
+    ):
+        if form in forms:
+            for m in pattern.finditer(s):
+                _token_run([float(v) for v in token.findall(m.group(1))], frame, out)
+            if out:
+                out.form = form
+                return out
     if "qwen" in forms:
         _text_boxes(_PLAIN_BOX.finditer(s), frame, out)
         if out:
             out.form = "qwen-text"
+            return out
+    if "lists" in forms:
+        _list_boxes(s, frame, out)
+        if out:
+            out.form = "lists"
     return out
+
+
+def _list_boxes(text: str, frame: CoordinateFrame, out: NativeAnswer) -> None:
+    """Append the bare ``[x1, y1, x2, y2]`` lists of ``text`` as boxes; when there is
+    none, its ``[x, y]`` lists as points (a box's corners are not points)."""
+    boxes, points = [], []
+    for m in _LIST.finditer(text):
+        nums = [float(v) for v in m.groups() if v is not None]
+        if len(nums) == 4:
+            boxes.append(_box(frame.order(*nums[:2]), frame.order(*nums[2:])))
+        else:
+            points.append(frame.order(*nums))
+    out.boxes.extend(boxes)
+    if not boxes:
+        out.points.extend(points)
+
+
+def _token_run(values: list[float], frame: CoordinateFrame, out: NativeAnswer) -> None:
+    """A run of location tokens: four per box, a pair left over is a point."""
+    while len(values) >= 4:
+        a, b, c, d = values[:4]
+        out.boxes.append(_box(frame.order(a, b), frame.order(c, d)))
+        values = values[4:]
+    if len(values) == 2 and not out.boxes:
+        out.points.append(frame.order(*values))
 
 
 def _text_boxes(matches: Any, frame: CoordinateFrame, out: NativeAnswer) -> None:

@@ -32,6 +32,18 @@ Sources (cited in ``docs/vlm.md`` and in the tests that script each family):
 - Molmo: ``<point x="61.5" y="40.6" alt="...">`` / ``<points x1=.. y1=.. ...>`` in
   percent (0-100) of the image (allenai/molmo olmo/data/data_formatter.py and
   olmo/util.py extract_points).
+- GLM-V (GLM-4.1V, 4.5V, 4.6V): relative 0-1000 over the image, boxes ``[[x1, y1, x2,
+  y2], ...]`` inside ``<|begin_of_box|>...<|end_of_box|>`` (zai-org/GLM-V
+  skills/glmv-grounding/SKILL.md: "x=round(x_pixel/W*1000)").
+- DeepSeek-VL2: ``<|ref|>..<|/ref|><|det|>[[x1, y1, x2, y2]]<|/det|>``, 0-999
+  (roboflow/supervision ``from_deepseek_vl_2`` divides by 999).
+- MiniCPM-V / MiniCPM-o: ``<ref>..</ref><box>x1 y1 x2 y2</box>``, 0-1000 (OpenBMB/MiniCPM-V
+  issues #772, #982). Doubao / Seed-VL: ``<bbox>x1 y1 x2 y2</bbox>``, 0-1000.
+- PaliGemma: ``<locYYYY><locXXXX><locYYYY><locXXXX>``, bins of 1/1024, y first;
+  Florence-2: ``<loc_X>`` bins of 1/1000, x first (supervision ``from_paligemma``,
+  ``from_florence_2``).
+- CogVLM / CogAgent: ``[[x0,y0,x1,y1]]`` with three-digit 0-999 numbers over the image;
+  LLaVA (1.5, NeXT, OneVision): boxes as fractions ``[0.12, 0.34, 0.56, 0.78]``.
 - Llama 3.2 Vision: tiles of 560 px, at most 4 (MllamaImageProcessor
   ``max_image_tiles: 4``); Meta documents no grounding frame, so it reads the
   grid's tick labels like OpenAI's models.
@@ -106,7 +118,7 @@ class ModelProfile:
         reasoning: a reasoning model: no temperature, ``reasoning_effort`` accepted.
         reasoning_effort: default effort (None: the server's default).
         json_schema: its servers take ``response_format`` json_schema.
-        native_forms: native answer forms accepted (``"qwen"``, ``"gemini"``, ``"molmo"``).
+        native_forms: native answer forms accepted (:data:`~.native.NATIVE_FORMS`).
         server_max_pixels: Qwen's max_pixels on the server (for the ``resized`` frame).
         note: one line on where the conventions come from.
     """
@@ -229,6 +241,75 @@ PROFILES: dict[str, ModelProfile] = {
             json_schema=False,
             native_forms=("molmo",),
             note='<point x="" y=""> / <points x1="" y1="" ...> in percent of the picture',
+        ),
+        ModelProfile(
+            "glm-v",
+            (r"glm-?\d+(\.\d+)?v", r"glm-?4v"),
+            frame="0-1000",
+            picture=PictureLimits(max_side=2048),
+            native_forms=("glm", "qwen", "lists"),
+            note="<|begin_of_box|>[[x1, y1, x2, y2]]<|end_of_box|>, 0-1000 over the picture",
+        ),
+        ModelProfile(
+            "deepseek-vl",
+            (r"deepseek[-_ ]?vl",),
+            frame="0-999",
+            picture=PictureLimits(max_side=2048),
+            json_schema=False,
+            native_forms=("deepseek", "lists"),
+            note="<|det|>[[x1, y1, x2, y2]]<|/det|>, 0-999 over the picture",
+        ),
+        ModelProfile(
+            "minicpm-v",
+            (r"minicpm[-_ ]?[vo]",),
+            frame="0-1000",
+            picture=PictureLimits(max_side=1792),
+            native_forms=("tagged",),
+            note="<box>x1 y1 x2 y2</box>, 0-1000 over the picture",
+        ),
+        ModelProfile(
+            "doubao-vision",
+            (r"doubao", r"seed[-_ .]?\d(\.\d+)?[-_ .]?vl"),
+            frame="0-1000",
+            picture=PictureLimits(max_side=2048),
+            native_forms=("tagged",),
+            note="<bbox>x1 y1 x2 y2</bbox>, 0-1000 over the picture",
+        ),
+        ModelProfile(
+            "paligemma",
+            (r"paligemma",),
+            frame="0-1024:yx",
+            picture=PictureLimits(max_side=896),
+            json_schema=False,
+            native_forms=("paligemma",),
+            note="<locYYYY><locXXXX><locYYYY><locXXXX>, bins of 1/1024, y first",
+        ),
+        ModelProfile(
+            "florence-2",
+            (r"florence[-_ ]?2",),
+            frame="0-1000",
+            picture=PictureLimits(max_side=768),
+            json_schema=False,
+            native_forms=("florence",),
+            note="<loc_x1><loc_y1><loc_x2><loc_y2>, bins of 1/1000",
+        ),
+        ModelProfile(
+            "cogvlm",
+            (r"cogvlm", r"cogagent"),
+            frame="0-1000",
+            picture=PictureLimits(max_side=1344),
+            json_schema=False,
+            native_forms=("lists",),
+            note="[[x0,y0,x1,y1]], three-digit 0-999 over the picture",
+        ),
+        ModelProfile(
+            "llava",
+            (r"llava",),
+            frame="normalized",
+            picture=PictureLimits(max_side=1344),
+            json_schema=False,
+            native_forms=("lists",),
+            note="boxes as fractions [x1, y1, x2, y2] of the picture",
         ),
         ModelProfile(
             "llama-vision",
