@@ -396,8 +396,12 @@ for sid, setup, rc, expect in [
     ("labels-rgb", scene_with(_A, label_image="rgb"), 1, r"label|channel|RGB|uint16|single"),
     ("labels-missing", scene_with(_A, label_image="none"), 1, r"not found|missing|objects.png"),
     ("no-image-beside", _both(scene_with(_A), _remove("obj.png")), 0, r"wrote"),
-    ("no-objects-key", _both(scene_with(_A), _edit_json("obj.json", _pop("objects"))), 1,
-     r"lists no objects"),
+    (
+        "no-objects-key",
+        _both(scene_with(_A), _edit_json("obj.json", _pop("objects"))),
+        1,
+        r"lists no objects",
+    ),
     ("objects-empty", scene_with([]), 1, r"lists no objects"),
 ]:
     case(

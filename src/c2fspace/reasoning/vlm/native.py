@@ -94,13 +94,10 @@ _LIST = re.compile(
 _GLM_BOX = re.compile(r"<\|begin_of_box\|>(.*?)<\|end_of_box\|>", re.DOTALL)
 _DEEPSEEK_DET = re.compile(r"<\|det\|>(.*?)<\|/det\|>", re.DOTALL)
 _TAGGED_BOX = re.compile(
-    r"<(b?box)>\s*" + _NUM + r"[\s,]+" + _NUM + r"[\s,]+" + _NUM + r"[\s,]+" + _NUM
-    + r"\s*</?\1>",
+    r"<(b?box)>\s*" + _NUM + r"[\s,]+" + _NUM + r"[\s,]+" + _NUM + r"[\s,]+" + _NUM + r"\s*</?\1>",
     re.IGNORECASE,
 )
-_TAGGED_POINT = re.compile(
-    r"<point>\s*" + _NUM + r"[\s,]+" + _NUM + r"\s*</?point>", re.IGNORECASE
-)
+_TAGGED_POINT = re.compile(r"<point>\s*" + _NUM + r"[\s,]+" + _NUM + r"\s*</?point>", re.IGNORECASE)
 _PALIGEMMA_LOC = re.compile(r"((?:<loc\d{4}>)+)")
 _FLORENCE_LOC = re.compile(r"((?:<loc_\d{1,4}>)+)")
 _FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
