@@ -7,7 +7,7 @@ with the scene and its length unit (pixels) to the solver and the validators.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -94,15 +94,36 @@ class Grounding:
 
 
 def ground_query(query: Query, scene: Scene) -> Grounding:
-    """Resolve every reference of ``query`` in ``scene`` (raises ObjectNotFoundError)."""
+    """Resolve every reference of ``query`` in ``scene`` (raises ObjectNotFoundError).
+
+    The object to move is never one of several objects a reference names: in "put
+    the duck next to the yellow thing" the yellow thing is the other yellow object,
+    and "the lego bricks" are the ones not being moved. A reference that names only
+    the moved object, or every object ("far from everything"), keeps it."""
+    moved = scene.moved  # identified by the Grounder (reasoning.moved_object)
+    named = None
+    if query.target is not None:
+        try:
+            t = resolve_reference(query.target, scene)
+            named = t.objects[0] if len(t.objects) == 1 else None
+        except Exception:  # the object to move need not be on the table
+            named = None
+    mover = moved if moved is not None else named
     resolved: dict[Reference, Resolved] = {}
 
     def visit(ref: Reference) -> None:
         if ref not in resolved:
             try:
-                resolved[ref] = resolve_reference(ref, scene)
+                r = resolve_reference(ref, scene)
             except ObjectNotFoundError as exc:
                 raise ObjectNotFoundError(f"{exc}; understood: {query.describe()}") from exc
+            if (
+                mover is not None
+                and 1 < len(r.objects) < len(scene.objects)  # "everything" stays whole
+                and any(o is mover for o in r.objects)
+            ):
+                r = replace(r, objects=tuple(o for o in r.objects if o is not mover))
+            resolved[ref] = r
 
     for c in query.clauses:
         for a in c.anchors:
@@ -111,17 +132,10 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
             for r in c.distance.between:
                 visit(r)
     target = None
-    if query.target is not None:
-        try:
-            t = resolve_reference(query.target, scene)
-            if len(t.objects) == 1 and not any(
-                t.objects[0] is o for v in resolved.values() for o in v.objects
-            ):
-                target = t.objects[0]
-        except Exception:  # the object to move need not be on the table
-            target = None
-    if scene.moved is not None:  # identified by the Grounder (reasoning.moved_object)
-        target = scene.moved
+    if named is not None and not any(named is o for v in resolved.values() for o in v.objects):
+        target = named
+    if moved is not None:
+        target = moved
     return Grounding(query, scene, resolved, target, scene_unit(scene))
 
 
