@@ -70,22 +70,104 @@ def _fold(text: str) -> str:
     return "".join(c for c in t if not unicodedata.combining(c))
 
 
+#: clock directions seen from above, 12 o'clock at the top of the picture
+_CLOCK = {
+    12: "top", 1: "upper right", 2: "upper right", 3: "right", 4: "lower right",
+    5: "lower right", 6: "bottom", 7: "lower left", 8: "lower left", 9: "left",
+    10: "upper left", 11: "upper left", 0: "top",
+}  # fmt: skip
+_CLOCK_WORDS = r"(\d{1,2}) ?o ?'? ?clock(?: position| direction| side| spot| point)?"
+
+
+def _clock_directions(t: str) -> str:
+    """ "at the bowl's 3 o'clock" -> "at the bowl's right"; "at 10 o'clock from the
+    bowl" -> "to the upper left of the bowl" (hours outside 0-12 are left alone)."""
+
+    def word(m: re.Match[str], group: int) -> str | None:
+        return _CLOCK.get(int(m.group(group)))
+
+    def possessive(m: re.Match[str]) -> str:
+        w = word(m, 2)
+        return f"{m.group(1)}'s {w}" if w else m.group(0)
+
+    def plain(m: re.Match[str]) -> str:
+        w = word(m, 1)
+        return f"to the {w} of" if w else m.group(0)
+
+    t = re.sub(r"(\w)'s " + _CLOCK_WORDS, possessive, t)
+    return re.sub(
+        r"\b(?:(?:at|to|on|in) )?(?:the |a )?" + _CLOCK_WORDS + r" (?:of|from|relative to)\b",
+        plain,
+        t,
+    )
+
+
 def tokenize(text: str) -> list[str]:
     """Lower-case word tokens, numbers (``1.5``) and commas (a semicolon is a comma);
     other punctuation dropped.
 
     Hyphenated and run-together forms are unified first ("left-most" → "leftmost",
-    "teddy-bear" → "teddy bear", "2x" → "2 times").
+    "teddy-bear" → "teddy bear", "southwest" → "south west", "2x" → "2 times").
     """
     t = _fold(text).lower()
+    t = _clock_directions(t)
+    # "a hand's width left of": a short length, like "a little"
+    t = re.sub(r"\ban? (?:hand|palm|finger|thumb)(?:'?s)? ?(?:width|breadth)s?\b", "a little", t)
+    # "at the very top of": the top
+    t = re.sub(
+        r"\bthe very (?=(?:top|bottom|left|right|front|back|middle|centre|center|edge|end|"
+        r"corner|far|near|side)\b)",
+        "the ",
+        t,
+    )
+    # questions: "where should the domino go? to the left of the tray", "is there room
+    # for the domino right of the plate?"
+    t = re.sub(
+        r"^\W*where (?:should|can|could|would|do|does|will|shall) (?:i |we |you )?"
+        r"(?:put |place |set |move )?(.+?)(?: go| be put| be placed| be set| be moved)?\s*\?",
+        r"put \1 ",
+        t,
+    )
+    t = re.sub(r"^\W*is there (?:enough |any |some )?(?:room|space) (?:for|to put) ", "put ", t)
+    # "as close to the tray as possible": as close as possible to the tray
+    t = re.sub(r"\bas (close|near) to (.+?) as (possible|you can)\b", r"as \1 as \3 to \2", t)
+    # "a third of the way from the plate to the ball": between them
+    t = re.sub(
+        r"\b(?:a |one )?(?:third|quarter|half|\d+ ?/ ?\d+)(?: of the way| way) from (.+?) to ",
+        r"between \1 and ",
+        t,
+    )
+    # "hand me the mug and put it ...": pick the mug up
+    t = re.sub(r"\b(?:hand|give|pass) (?:me|us) ", "pick up ", t)
+    t = re.sub(r"\b(grab|get|fetch|bring|find) (?:me|us) ", r"\1 ", t)
+    # "put the mug where the domino is", "swap the mug with the domino": in its place
+    t = re.sub(
+        r"\bwhere ((?:the|that|this) (?:[a-z]+ ){0,3}?[a-z]+) (?:is|sits|lies|stands|was)"
+        r"(?: (?:now|currently|right now|at the moment|before))?(?=\s*(?:$|[,.;!?]))",
+        r"in place of \1",
+        t,
+    )
+    t = re.sub(
+        r"^(\W*(?:please |can you |could you )?)(?:swap|switch|exchange) (.+?) (?:with|and) "
+        r"((?:the|that|this) .+)$",
+        r"\1put \2 in place of \3",
+        t,
+    )
     t = re.sub(r"\b(left|right|top|bottom|upper|lower)-most\b", r"\1most", t)
     t = re.sub(r"\b(left|right)-hand\b", r"\1 hand", t)
+    # run-together compass and corner words: "southwest", "upperleft", "topright"
+    t = re.sub(r"\b(north|south)(east|west)", r"\1 \2", t)
+    t = re.sub(r"\b(upper|lower|top|bottom)(left|right)\b", r"\1 \2", t)
     # "the ring-shaped object", "a cube-like thing": the ring object, the cube thing
     t = re.sub(
         r"\b([a-z]+)[- ](?:shaped|like|looking) (object|thing|item|piece|one)\b", r"\1 \2", t
     )
     # "left-ish", "leftish": the direction
     t = re.sub(r"\b(left|right|top|bottom|upper|lower|north|south|east|west)-?ish\b", r"\1", t)
+    # "whichever lego brick is closer to ...": the lego brick that is closer to ...
+    t = re.sub(r"\bwhichever of (?:the |these |those )?", "whichever ", t)
+    t = re.sub(r"\bwhichever((?: [a-z]+){1,4}?) (is|are)\b", r"the\1 that \2", t)
+    t = re.sub(r"\bwhichever\b", "the", t)
     t = re.sub(r"(\d+(?:\.\d+)?)\s*x\b", r"\1 times", t)
     t = re.sub(r"\bx\s*(\d+(?:\.\d+)?)\b", r"\1 times", t)
     t = re.sub(r"(?<![\w.])-\s*(?=\d)", " minus ", t)  # "by -3 times": a sign, kept

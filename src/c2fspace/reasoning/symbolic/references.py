@@ -301,9 +301,13 @@ class ReferenceParser(Cursor):
                     rank = None
                     continue
                 self.i = save
-            comp = self.match(COMPARATIVES) if allow_qualifier and depth < 3 else None
+            comp, save = None, self.i
+            if allow_qualifier and depth < 3:
+                self.take(QUAL_MARKERS)  # "the brick that is nearer the tray"
+                comp = self.match(COMPARATIVES)
+                if comp is None:
+                    self.i = save
             if comp is not None:
-                save = self.i
                 self.i += comp[1]
                 anchor = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
                 if anchor is not None and self.peek() != "than" and not self._starts_distance():

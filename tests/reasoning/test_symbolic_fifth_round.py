@@ -1,0 +1,86 @@
+"""Phrasings added in the fifth round (issue 12): "opposite" and "across from",
+run-together compass words, "whichever ... is nearer", comparatives after "that is",
+clock directions, "where the domino is" / "swap", free-space places, "a hand's width",
+"hand me ...", and the moved object kept out of the references that name several
+objects ("the yellow thing" when the duck itself is yellow)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from heldout import canonical, program  # noqa: E402
+
+# scene 7000: tray #1, lego bricks #2 (purple) #3 (orange), block #4, domino #5,
+# cylinder #6, jenga block #7, soccer ball #8, yellow duck #9, yellow plate #10
+SCENE_7000 = [
+    ("put the duck opposite the plate", "far:10"),
+    ("put the duck diagonally opposite the plate", "far:10"),
+    ("put the duck across from the plate", "far:10"),
+    ("put the duck kitty-corner from the plate", "far:10"),
+    ("place the duck to the southwest of the ball", "left:8 ; below:8"),
+    ("place the duck northeast of the ball", "right:8 ; above:8"),
+    ("put the duck topleft of the ball", "left:8 ; above:8"),
+    ("place the duck in the southeastern corner of the table", "inside:T.below ; inside:T.right"),
+    ("put the duck next to whichever lego brick is closer to the tray", "near:2"),
+    ("put the duck next to whichever of the two lego bricks is nearer to the tray", "near:2"),
+    ("put the duck next to the lego brick that is nearer the tray", "near:2"),
+    ("put the duck next to the lego brick that is further from the tray", "near:3"),
+    ("put the duck next to the yellow thing", "near:10"),
+    ("move the duck as far away as possible", "far:*"),  # everything stays whole
+]
+
+# scene 0005: bowl #1, teddy bears #2 #3, block #4, domino #5, mug #6
+SCENE_0005 = [
+    ("place the mug at the very top of the table", "inside:T.above"),
+    ("put the mug where the domino is", "inside:5"),
+    ("put the mug in place of the domino", "inside:5"),
+    ("swap the mug with the domino", "inside:5"),
+    ("put the mug to the left of the bowl, not too far", "left:1"),
+    ("put the mug about a hand's width left of the bowl", "left:1"),
+    ("put the mug at the 3 o'clock position of the bowl", "right:1"),
+    ("put the mug to the bowl's 9 o'clock", "left:1"),
+    ("put the mug at 12 o'clock from the bowl", "above:1"),
+    ("put the mug at the bowl's 4 o'clock", "below:1 ; right:1"),
+    ("place the mug in the empty area of the table", "inside:T"),
+    ("put the mug in an open area", "inside:T"),
+    ("put the mug in the free space", "inside:T"),
+    ("put the mug diagonally up-right from the block", "above:4 ; right:4"),
+    ("hand me the mug and put it left of the bowl", "left:1"),
+    ("grab me the mug and put it left of the bowl", "left:1"),
+    ("put the mug on the bowl's right hand side", "right:1"),
+]
+
+# scene 0000: tray #1, cylinders #2 (red) #3 (blue) #4 (green), plate #5, ball #6,
+# domino #7, jenga block #8
+SCENE_0000 = [
+    ("Where should the domino go? To the left of the tray.", "left:1"),
+    ("is there room for the domino right of the plate?", "right:5"),
+    ("put the domino roughly 1/3 of the way from the plate to the ball", "between:5,6"),
+    ("put the domino as close to the tray as possible", "near:1"),
+    ("put the domino as close as possible to the tray without being in it", "near:1"),
+    ("put the domino at the nearest edge of the table", "inside:T.below"),
+    ("put the domino near me", "inside:T.below"),
+    ("put the domino towards the camera", "inside:T.below"),
+    ("put the domino away from the camera", "inside:T.above"),
+    ("put the domino further back than the tray", "above:1"),
+    (
+        "put the domino left of the tray, then below the plate, and finally right of the ball",
+        "left:1 ; below:5 ; right:6",
+    ),
+]
+
+ALL = (
+    [("7000", t, e) for t, e in SCENE_7000]
+    + [("0005", t, e) for t, e in SCENE_0005]
+    + [("0000", t, e) for t, e in SCENE_0000]
+)
+
+
+@pytest.mark.parametrize("scene, text, expected", ALL)
+def test_fifth_round_phrasings(scene, text, expected):
+    assert program(text, scene) == canonical(expected)
