@@ -80,8 +80,9 @@ _CLOCK_WORDS = r"(\d{1,2}) ?o ?'? ?clock(?: position| direction| side| spot| poi
 
 
 def _clock_directions(t: str) -> str:
-    """ "at the bowl's 3 o'clock" -> "at the bowl's right"; "at 10 o'clock from the
-    bowl" -> "to the upper left of the bowl" (hours outside 0-12 are left alone)."""
+    """Clock directions as sides: "at the bowl's 3 o'clock" -> "at the bowl's right",
+    "at 10 o'clock from the bowl" -> "to the upper left of the bowl" (hours outside
+    0-12 are left alone)."""
 
     def word(m: re.Match[str], group: int) -> str | None:
         return _CLOCK.get(int(m.group(group)))
