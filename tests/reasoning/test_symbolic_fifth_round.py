@@ -50,6 +50,10 @@ SCENE_0005 = [
     ("put the mug in an open area", "inside:T"),
     ("put the mug in the free space", "inside:T"),
     ("put the mug diagonally up-right from the block", "above:4 ; right:4"),
+    ("put the mug down-left of the block", "below:4 ; left:4"),
+    # "set it down" is the verb, not a direction (the generator writes it)
+    ("set it down to the left of the block", "left:4"),
+    ("set it down right of the domino and on the left of the bowl", "right:5 ; left:1"),
     ("hand me the mug and put it left of the bowl", "left:1"),
     ("grab me the mug and put it left of the bowl", "left:1"),
     ("put the mug on the bowl's right hand side", "right:1"),

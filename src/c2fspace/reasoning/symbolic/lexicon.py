@@ -156,6 +156,9 @@ def tokenize(text: str) -> list[str]:
     )
     t = re.sub(r"\b(left|right|top|bottom|upper|lower)-most\b", r"\1most", t)
     t = re.sub(r"\b(left|right)-hand\b", r"\1 hand", t)
+    # "up-right of", "down-left from": a diagonal ("set it down right of": not one)
+    t = re.sub(r"\bup-(left|right)\b", r"upper \1", t)
+    t = re.sub(r"\bdown-(left|right)\b", r"lower \1", t)
     # run-together compass and corner words: "southwest", "upperleft", "topright"
     t = re.sub(r"\b(north|south)(east|west)", r"\1 \2", t)
     t = re.sub(r"\b(upper|lower|top|bottom)(left|right)\b", r"\1 \2", t)
