@@ -32,6 +32,17 @@ SCENE_7000 = [
     ("put the duck next to the lego brick that is further from the tray", "near:3"),
     ("put the duck next to the yellow thing", "near:10"),
     ("move the duck as far away as possible", "far:*"),  # everything stays whole
+    ("start by picking up the duck, then put it left of the tray", "left:1"),
+    ("would you mind placing the duck above the plate", "above:10"),
+    ("I'd appreciate it if you could move the duck above the plate.", "above:10"),
+    ("Let's have the duck sit to the left of the blue block.", "left:4"),
+    ("Make the duck end up below the orange lego.", "below:3"),
+    ("Move the toy duck towards the left edge of the table.", "inside:T.left"),
+    ("Put the duck immediately to the right of the tray's right edge.", "right:1"),
+    ("Put the duck near the ball, on the side away from the tray.", "near:8 ; far:1"),
+    ("Place the duck in the region left of the tray and above the ball.", "left:1 ; above:8"),
+    ("Put the duck where it would be left of the cylinder.", "left:6"),
+    ("Put the duck a short distance above the domino.", "above:5"),
 ]
 
 # scene 0005: bowl #1, teddy bears #2 #3, block #4, domino #5, mug #6
@@ -78,10 +89,30 @@ SCENE_0000 = [
     ),
 ]
 
+# scene p002 (peer palette): blocks #1 red #2 green #4 yellow, blue cube #3, bowls #5 pink
+# #6 white, cyan cylinder #7, brown ring #8
+SCENE_P002 = [
+    # an inverse clause after a first one: both hold (before, the first was read as a
+    # qualifier of the red block)
+    (
+        "place the red block left of the green block so the pink bowl is below it",
+        "left:2 ; above:5",
+    ),
+    ("place the red block left of the green block with the pink bowl below it", "left:2 ; above:5"),
+    (
+        "place the red block left of the green block and the pink bowl is below it",
+        "left:2 ; above:5",
+    ),
+    ("put the red block further from the green block than the yellow block is", "far:2"),
+    ("put the red block closer to the pink bowl than the white bowl is", "near:5"),
+    ("put the red block above the blue die", "above:3"),
+]
+
 ALL = (
     [("7000", t, e) for t, e in SCENE_7000]
     + [("0005", t, e) for t, e in SCENE_0005]
     + [("0000", t, e) for t, e in SCENE_0000]
+    + [("p002", t, e) for t, e in SCENE_P002]
 )
 
 

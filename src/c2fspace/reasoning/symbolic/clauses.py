@@ -185,6 +185,7 @@ class ClauseParser(Cursor):
             self.i = save
             return None
         text = self.span(start)
+        self.saw_conj = True  # the lead word ("so that", "with") joins it like "and"
         for part in parts[1:]:
             self.extra.append(Clause(INVERSE[part], (ref,), None, text))
         return Clause(INVERSE[parts[0]], (ref,), None, text)

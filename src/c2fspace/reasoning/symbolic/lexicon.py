@@ -103,6 +103,19 @@ def _clock_directions(t: str) -> str:
     )
 
 
+_GERUND_BASE = {"putt": "put", "sett": "set", "dropp": "drop", "grabb": "grab"}
+
+
+def _base_verb(m: re.Match[str]) -> str:
+    """The verb of a gerund stem: "putt" -> "put", "plac" -> "place", "mov" -> "move"."""
+    stem = m.group(1)
+    if stem in _GERUND_BASE:
+        return _GERUND_BASE[stem]
+    if stem in ("plac", "mov", "relocat", "leav", "slid", "nudg", "tak"):
+        return stem + "e"
+    return stem
+
+
 def tokenize(text: str) -> list[str]:
     """Lower-case word tokens, numbers (``1.5``) and commas (a semicolon is a comma);
     other punctuation dropped.
@@ -136,6 +149,69 @@ def tokenize(text: str) -> list[str]:
     t = re.sub(
         r"\b(?:a |one )?(?:third|quarter|half|\d+ ?/ ?\d+)(?: of the way| way) from (.+?) to ",
         r"between \1 and ",
+        t,
+    )
+    # "left of the box and the bowl is below it", "left of the box with the bowl below
+    # it": the bowl's place says where the moved object goes (an inverse clause)
+    np_ = r"((?:the|a) (?:[a-z]+ ){0,3}?[a-z]+)"
+    t = re.sub(
+        r",? and " + np_ + r" (is|are|sits|lies|should be|must be|ends up) (?=.*\bit\b)",
+        r", so that \1 \2 ",
+        t,
+    )
+    t = re.sub(
+        r"(?<=[a-z]) with " + np_ + r" (?=(?:(?:to|on|at) its [a-z]+|(?:just |directly |right )?"
+        r"(?:below|above|under|behind|beside|over|in front of|next to|(?:to the )?(?:left|right)"
+        r" of) it)\b)",
+        r", so that \1 is ",
+        t,
+    )
+    # "further from the box than the bowl is": far from the box; "closer to the box than
+    # the bowl is": near it
+    t = re.sub(
+        r"(?<!times )(?<!twice )(?<!half )\b(?:further|farther|more distant) (?:away )?from "
+        + np_
+        + r" than "
+        + np_
+        + r" (?:is|are)\b",
+        r"far from \1",
+        t,
+    )
+    t = re.sub(
+        r"(?<!times )(?<!twice )(?<!half )\b(?:closer|nearer) to "
+        + np_
+        + r" than "
+        + np_
+        + r" (?:is|are)\b",
+        r"near \1",
+        t,
+    )
+    # gerunds after "would you mind", "start by": the verb ("start by picking up the duck")
+    t = re.sub(
+        r"\b(putt|plac|mov|sett|position|dropp|slid|shift|relocat|leav|lay|pick|set|"
+        r"push|nudg|stick|tuck|grabb|tak)ing\b",
+        _base_verb,
+        t,
+    )
+    # "let's have the duck sit left of ...", "make the duck end up below ...": put it
+    t = re.sub(
+        r"\b(?:have|make|let|get) " + np_ + r" (?:sit|be|go|stand|rest|end up|lie|stay|"
+        r"be placed|be put|be moved)\b",
+        r"put \1",
+        t,
+    )
+    # "to the right of the tray's right edge": right of the tray
+    t = re.sub(
+        r"\b(of|from|than) " + np_ + r"'s (?:left|right|top|bottom|far|near|front|back|upper|"
+        r"lower)(?: hand)? (?:edge|side|end|border|rim)\b",
+        r"\1 \2",
+        t,
+    )
+    # "towards the left edge of the table": that edge of the table, not left of the object
+    t = re.sub(
+        r"\btowards? the (left|right|top|bottom|upper|lower|far|near|front|back) (edge|side|"
+        r"end|border|half|part)( of the (?:table|tabletop|desk|workspace))",
+        r"near the \1 \2\3",
         t,
     )
     # "hand me the mug and put it ...": pick the mug up
