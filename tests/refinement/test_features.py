@@ -246,3 +246,34 @@ def test_coarse_maps_in_the_cap_box_equal_the_whole_image_maps_bit_for_bit(shape
         )
         expected = np.where(slow <= 1.0, 1.0 - 0.95 * slow, 0.0).astype(np.float32)
         np.testing.assert_array_equal(smoothed, expected)
+
+
+def test_coarse_features_from_the_pixels_below_the_cap_equal_every_pixels(tiny):
+    """coarse_features reads only the pixels with r < RADIUS_CAP; it must give what the
+    per-pixel statistics give, on regions inside, across and outside superpixels."""
+    from c2fspace.refinement.features import coarse_features_dense
+
+    _, labels, index = tiny
+    h, w = labels.shape
+    rng = np.random.default_rng(7)
+    for k in range(25):
+        ellipses = [
+            Ellipse.normalised(
+                rng.uniform(-20, w + 20),
+                rng.uniform(-20, h + 20),
+                rng.uniform(2, 70),
+                rng.uniform(1, 40),
+                rng.uniform(0, 180),
+            )
+            for _ in range(int(rng.integers(1, 5)))
+        ]
+        if k == 0:  # one ellipse covering the whole image: every superpixel inside
+            ellipses = [Ellipse(w / 2, h / 2, 4 * w, 4 * h, 0)]
+        coarse = CoarseRegion(ellipses, rasterise_ellipses(ellipses, (h, w)))
+        smoothed, radius = coarse_maps(coarse)
+        fast = coarse_features(index, smoothed, radius)
+        dense = coarse_features_dense(index, smoothed, radius)
+        assert fast.dtype == np.float32 and fast.shape == (index.n, 4)
+        np.testing.assert_allclose(fast, dense, rtol=0, atol=1e-7)
+    with pytest.raises(RefinementError, match="differ"):
+        coarse_features(index, smoothed[:-1], radius[:-1])

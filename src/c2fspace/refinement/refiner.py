@@ -120,12 +120,17 @@ class PreparedImage:
 
     def project(self, node_values: np.ndarray) -> np.ndarray:
         """Paint per-superpixel values (N,) on the image's pixels: (H, W), float32 (bool
-        values: uint8 0/1), the nearest working pixel when the working resolution is smaller."""
+        values: bool), the nearest working pixel when the working resolution is smaller."""
         import cv2
 
         values = np.asarray(node_values)
-        values = values.astype(np.uint8) if values.dtype == bool else values.astype(np.float32)
-        work = self.index.project(values)
+        if values.dtype == bool:
+            if self.work_shape == self.shape:
+                return self.index.project(values)
+            work = self.index.project(values.view(np.uint8))
+            big = cv2.resize(work, (self.shape[1], self.shape[0]), interpolation=cv2.INTER_NEAREST)
+            return big.view(bool)
+        work = self.index.project(values.astype(np.float32, copy=False))
         if self.work_shape == self.shape:
             return work
         return cv2.resize(work, (self.shape[1], self.shape[0]), interpolation=cv2.INTER_NEAREST)
@@ -550,13 +555,15 @@ class Refiner:
         probability = prepared.project(node_prob)
         # Otsu over the superpixels weighted by their pixels at full resolution: the
         # threshold otsu_mask(probability) finds, without a histogram of every pixel
-        mask = prepared.project(otsu_select(node_prob, prepared.pixel_counts())) > 0
+        mask = prepared.project(np.asarray(otsu_select(node_prob, prepared.pixel_counts()), bool))
         if self.centre_weight > 0:
             # constant inside a superpixel, the map would place its maximum (the
             # placement point) anywhere in the best superpixels; a small share of
             # the coarse centre-distance map moves it toward the proposal's centre
             w = np.float32(self.centre_weight)
-            probability = probability * ((1 - w) + w * centre_map(prepared, coarse, maps[0]))
+            factor = centre_map(prepared, coarse, maps[0]) * w  # a new array
+            factor += 1 - w
+            probability *= factor  # painted above: this call's own array
         t3 = time.perf_counter()
         trace = {
             "refinement": {
