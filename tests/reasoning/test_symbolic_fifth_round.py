@@ -83,6 +83,16 @@ SCENE_0000 = [
     ("put the domino towards the camera", "inside:T.below"),
     ("put the domino away from the camera", "inside:T.above"),
     ("put the domino further back than the tray", "above:1"),
+    # negated colours: the objects of the noun that the colour does not name
+    ("put the domino by the cylinder that is not red", "near:3+4"),
+    ("put the domino near the cylinder which isn't blue or green", "near:2"),
+    ("put the domino near the non-red cylinders", "near:3+4"),
+    ("put the domino near any cylinder except the green one", "near:2+3"),
+    ("put the domino left of the cylinder that isn't red or blue", "left:4"),
+    # shape adjectives from the masks' outlines (no attribute says them)
+    ("put the domino near the round white thing", "near:6"),
+    ("put the domino near the round object", "near:2+3+4+5+6"),
+    ("put the domino near the rectangular thing", "near:1+8"),
     (
         "put the domino left of the tray, then below the plate, and finally right of the ball",
         "left:1 ; below:5 ; right:6",

@@ -103,6 +103,51 @@ def _clock_directions(t: str) -> str:
     )
 
 
+def _is_colour(word: str) -> bool:
+    """A colour word of the lexicon or of the named-colour table ("red", "teal")."""
+    if word in COLOURS:
+        return True
+    from c2fspace.reasoning.symbolic.colours import name_families
+
+    return name_families(word) is not None
+
+
+def _negated_colours(t: str) -> str:
+    """Negated colours as ``not<colour>`` adjectives before the noun, which the resolver
+    reads as "none of that colour": "the cylinder that is not red" -> "the notred
+    cylinder", "the cylinder which isn't blue or green" -> "the notblue notgreen
+    cylinder", "any cylinder except the green one" -> "any notgreen cylinder",
+    "the non-red cylinders" -> "the notred cylinders". Only colour words are moved."""
+
+    def listed(words: str) -> list[str] | None:
+        names = [w for w in re.split(r" (?:or|nor|and) ", words.strip()) if w]
+        return names if names and all(_is_colour(w) for w in names) else None
+
+    def after_noun(m: re.Match[str]) -> str:
+        names = listed(m.group(2))
+        if names is None:
+            return m.group(0)
+        return " ".join("not" + n for n in names) + " " + m.group(1)
+
+    t = re.sub(
+        r"\b([a-z]+) (?:that|which) (?:is|are|is not|are not|isn't|aren't|isnt|arent)"
+        r"(?: not)? ((?:[a-z]+)(?: (?:or|nor|and) [a-z]+)*)\b(?! (?:of|to|from|than|the)\b)",
+        lambda m: after_noun(m) if re.search(r"\bnot\b|n't|nt\b", m.group(0)) else m.group(0),
+        t,
+    )
+    t = re.sub(
+        r"\b([a-z]+) (?:except|except for|other than|but not|apart from|besides) (?:the |a )?"
+        r"([a-z]+(?: (?:or|and) [a-z]+)*) ones?\b",
+        after_noun,
+        t,
+    )
+    return re.sub(
+        r"\bnon[- ]([a-z]+)\b",
+        lambda m: "not" + m.group(1) if _is_colour(m.group(1)) else m.group(0),
+        t,
+    )
+
+
 _GERUND_BASE = {"putt": "put", "sett": "set", "dropp": "drop", "grabb": "grab"}
 
 
@@ -125,6 +170,7 @@ def tokenize(text: str) -> list[str]:
     """
     t = _fold(text).lower()
     t = _clock_directions(t)
+    t = _negated_colours(t)
     # "a hand's width left of": a short length, like "a little"
     t = re.sub(r"\ban? (?:hand|palm|finger|thumb)(?:'?s)? ?(?:width|breadth)s?\b", "a little", t)
     # "at the very top of": the top

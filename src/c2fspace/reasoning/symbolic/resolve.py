@@ -221,8 +221,16 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
 
 def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) -> Resolved:
     """Attributes, qualifiers and selectors applied to a reference's candidates."""
-    if ref.attributes:
-        tagged = [o for o in cands if _has_attributes(o, ref.attributes)]
+    negated = [w[3:] for w in ref.attributes if w.startswith("not") and _colour_word(w[3:])]
+    attributes = tuple(w for w in ref.attributes if not (w.startswith("not") and w[3:] in negated))
+    for name in negated:
+        # "the cylinder that is not red" (tokenised "the notred cylinder"): the others
+        named = coloured_as(name, cands, scene)
+        cands = [o for o in cands if not any(o is n for n in named)]
+        if not cands:
+            raise _not_found(ref, scene, f"no {ref.noun} that is not {name}")
+    if attributes:
+        tagged = [o for o in cands if _has_attributes(o, attributes)]
         if tagged:
             cands = tagged
     candidates = tuple(cands)
@@ -247,10 +255,41 @@ def _not_found(ref: Reference, scene: Scene, what: str) -> ObjectNotFoundError:
     )
 
 
+def _colour_word(word: str) -> bool:
+    """A colour name the resolver can ground ("red", "teal")."""
+    from c2fspace.reasoning.symbolic.colours import name_families
+
+    return word in COLOURS or name_families(word) is not None
+
+
+#: shape adjectives read from the mask's outline when no attribute says them
+SHAPE_ADJECTIVES = {
+    "round": "round",
+    "rounded": "round",
+    "circular": "round",
+    "roundish": "round",
+    "disc": "round",
+    "square": "square",
+    "squared": "square",
+    "squarish": "square",
+    "rectangular": "square",
+    "boxy": "square",
+    "angular": "square",
+}
+
+
 def _has_attributes(obj: SceneObject, words: tuple[str, ...]) -> bool:
+    """Every word is one of the object's attribute values (or true keys), or a shape
+    adjective ("round", "rectangular") its mask's :func:`outline` shows."""
     values = {str(v).lower() for v in obj.attributes.values() if isinstance(v, str | bool)}
     values |= {str(k).lower() for k, v in obj.attributes.items() if v is True}
-    return all(w in values for w in words)
+    for w in words:
+        if w in values:
+            continue
+        shape = SHAPE_ADJECTIVES.get(w)
+        if shape is None or outline(obj) != shape:
+            return False
+    return True
 
 
 # ----------------------------------------------------------------------------- qualifiers
