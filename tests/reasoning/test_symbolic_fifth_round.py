@@ -32,6 +32,8 @@ SCENE_7000 = [
     ("put the duck next to the lego brick that is further from the tray", "near:3"),
     ("put the duck next to the yellow thing", "near:10"),
     ("move the duck as far away as possible", "far:*"),  # everything stays whole
+    # a filler this round's edits had dropped from words.json (restored)
+    ("position the duck close to the ball but not too close", "near:8"),
     ("start by picking up the duck, then put it left of the tray", "left:1"),
     ("would you mind placing the duck above the plate", "above:10"),
     ("I'd appreciate it if you could move the duck above the plate.", "above:10"),
