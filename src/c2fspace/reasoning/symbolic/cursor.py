@@ -215,8 +215,12 @@ class Cursor:
         rest = " ".join(self.t[self.i :])
         got = " and ".join(c.text for c in understood) or "no spatial relation yet"
         tgt = f"object to move: {target.text!r}; " if target else ""
+        if rest:
+            head = f"cannot understand {rest!r} in {self.text!r} ({what})"
+        else:  # every word was read, none says where
+            head = f"{what} in {self.text!r}"
         return ParseError(
-            f"cannot understand {rest!r} in {self.text!r} ({what}); understood so far: "
+            f"{head}; understood so far: "
             f"{tgt}{got}. Say where with a relation (left of, right of, above, below, near, "
             "far from, inside, outside, between A and B, along the direction of A from B) "
             "followed by an object"
