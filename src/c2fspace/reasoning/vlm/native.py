@@ -154,18 +154,13 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
         if out:
             out.form = "internvl"
             return out
-    if "glm" in forms:
-        for m in _GLM_BOX.finditer(s):
-            _list_boxes(m.group(1), frame, out)
-        if out:
-            out.form = "glm"
-            return out
-    if "deepseek" in forms:
-        for m in _DEEPSEEK_DET.finditer(s):
-            _list_boxes(m.group(1), frame, out)
-        if out:
-            out.form = "deepseek"
-            return out
+    for form, wrapper in (("glm", _GLM_BOX), ("deepseek", _DEEPSEEK_DET)):
+        if form in forms:  # bare lists inside the family's own wrapper tokens
+            for m in wrapper.finditer(s):
+                _list_boxes(m.group(1), frame, out)
+            if out:
+                out.form = form
+                return out
     if "tagged" in forms:
         for m in _TAGGED_BOX.finditer(s):
             x1, y1, x2, y2 = (float(v) for v in m.groups()[1:])
