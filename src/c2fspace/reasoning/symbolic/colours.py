@@ -36,6 +36,7 @@ __all__ = [
     "FAMILIES",
     "families_of_rgb",
     "name_families",
+    "is_colour_word",
     "pixel_families",
     "colour_phrases",
     "colour_lab",
@@ -210,6 +211,11 @@ def name_families(name: str, by_colour: bool = False) -> tuple[float, ...] | Non
     if rgb is None:
         return None
     return tuple(families_of_rgb(rgb)[0])
+
+
+def is_colour_word(word: str) -> bool:
+    """A colour word of the lexicon or of the named-colour table ("red", "teal")."""
+    return word in COLOURS or name_families(word) is not None
 
 
 #: pixels are binned to this many levels per channel before their families are read

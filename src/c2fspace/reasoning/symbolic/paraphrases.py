@@ -59,17 +59,11 @@ def _clock_plain(m: re.Match[str]) -> str:
     return f"to the {side} of" if side else m.group(0)
 
 
-def _is_colour(word: str) -> bool:
-    """A colour word of the lexicon or of the named-colour table ("red", "teal")."""
-    from c2fspace.reasoning.symbolic.colours import name_families
-    from c2fspace.reasoning.symbolic.lexicon import COLOURS
-
-    return word in COLOURS or name_families(word) is not None
-
-
 def _colour_list(words: str) -> list[str] | None:
+    from c2fspace.reasoning.symbolic.colours import is_colour_word
+
     names = [w for w in re.split(r" (?:or|nor|and) ", words.strip()) if w]
-    return names if names and all(_is_colour(w) for w in names) else None
+    return names if names and all(is_colour_word(w) for w in names) else None
 
 
 def _negated_after_noun(m: re.Match[str]) -> str:
@@ -88,7 +82,7 @@ def _negated_that(m: re.Match[str]) -> str:
 
 
 def _non_colour(m: re.Match[str]) -> str:
-    return "not" + m.group(1) if _is_colour(m.group(1)) else m.group(0)
+    return "not" + m.group(1) if _colour_list(m.group(1)) else m.group(0)
 
 
 def _base_verb(m: re.Match[str]) -> str:

@@ -221,7 +221,9 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
 
 def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) -> Resolved:
     """Attributes, qualifiers and selectors applied to a reference's candidates."""
-    negated = [w[3:] for w in ref.attributes if w.startswith("not") and _colour_word(w[3:])]
+    from c2fspace.reasoning.symbolic.colours import is_colour_word
+
+    negated = [w[3:] for w in ref.attributes if w.startswith("not") and is_colour_word(w[3:])]
     attributes = tuple(w for w in ref.attributes if not (w.startswith("not") and w[3:] in negated))
     for name in negated:
         # "the cylinder that is not red" (tokenised "the notred cylinder"): the others
@@ -253,13 +255,6 @@ def _not_found(ref: Reference, scene: Scene, what: str) -> ObjectNotFoundError:
     return ObjectNotFoundError(
         f"cannot find {ref.text or ref.noun!r} ({what}) in the scene; the scene has: {have}"
     )
-
-
-def _colour_word(word: str) -> bool:
-    """A colour name the resolver can ground ("red", "teal")."""
-    from c2fspace.reasoning.symbolic.colours import name_families
-
-    return word in COLOURS or name_families(word) is not None
 
 
 #: shape adjectives read from the mask's outline when no attribute says them
