@@ -98,8 +98,11 @@ _TAGGED_BOX = re.compile(
     re.IGNORECASE,
 )
 _TAGGED_POINT = re.compile(r"<point>\s*" + _NUM + r"[\s,]+" + _NUM + r"\s*</?point>", re.IGNORECASE)
+#: a run of location tokens, and one token of it
 _PALIGEMMA_LOC = re.compile(r"((?:<loc\d{4}>)+)")
+_PALIGEMMA_TOKEN = re.compile(r"<loc(\d{4})>")
 _FLORENCE_LOC = re.compile(r"((?:<loc_\d{1,4}>)+)")
+_FLORENCE_TOKEN = re.compile(r"<loc_(\d{1,4})>")
 _FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
 _THINK = re.compile(r"<think>.*?(?:</think>|$)", re.DOTALL | re.IGNORECASE)
 
@@ -172,8 +175,8 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
             out.form = "tagged"
             return out
     for form, pattern, token in (
-        ("paligemma", _PALIGEMMA_LOC, re.compile(r"<loc(\d{4})>")),
-        ("florence", _FLORENCE_LOC, re.compile(r"<loc_(\d{1,4})>")),
+        ("paligemma", _PALIGEMMA_LOC, _PALIGEMMA_TOKEN),
+        ("florence", _FLORENCE_LOC, _FLORENCE_TOKEN),
     ):
         if form in forms:
             for m in pattern.finditer(s):
