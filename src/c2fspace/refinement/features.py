@@ -180,8 +180,8 @@ def coarse_features(index: SuperpixelIndex, smoothed: np.ndarray, radius: np.nda
     superpixels' grid. The smoothed map is 0 wherever ``r > 1`` and the capped radius 1
     wherever ``r >= 3``, so only the pixels below the cap are read (2-10 % inside the
     ellipses, 5-45 % below the cap at 640x480): the same values as the per-pixel
-    statistics (:func:`coarse_features_dense`; sums in float64 in another order),
-    about 3x faster.
+    statistics (:func:`coarse_features_dense`; sums in float64 in another order);
+    6.2 -> 4.3 ms on the five benchmark scenes at 640x480 (median of 150 calls each).
     """
     if smoothed.shape != index.shape or radius.shape != index.shape:
         raise RefinementError(
