@@ -255,7 +255,10 @@ def run_ground(
 
     if grounder is None:
         grounder = Grounder.from_config(config)
-    if inputs.whole_image:
+    if inputs.whole_image and grounder.estimate_workspace:
+        import copy
+
+        grounder = copy.copy(grounder)  # a caller's grounder keeps its own setting
         grounder.estimate_workspace = False
     region = grounder.ground(
         img, instruction, objects=obj_list, workspace=workspace, footprint=footprint
