@@ -371,8 +371,13 @@ class ClauseParser(Cursor):
                 self.i = mark
         if d is None:
             d = self.distance()
-        if relation == "inside" and len(anchors_list) == 2 and words & MIDDLE_WORDS:
-            # "in the middle of the ring and the disk": between them
+        if (
+            relation == "inside"
+            and words & MIDDLE_WORDS
+            and (len(anchors_list) == 2 or (len(anchors_list) == 1 and anchors_list[0].plural))
+        ):
+            # "in the middle of the ring and the disk", "in the centre of the two bowls":
+            # between them
             return Clause("between", tuple(anchors_list), d, self.span(start))
         return Clause(relation, tuple(anchors_list), d, self.span(start))
 

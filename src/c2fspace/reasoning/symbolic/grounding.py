@@ -99,7 +99,12 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
     The object to move is never one of several objects a reference names: in "put
     the duck next to the yellow thing" the yellow thing is the other yellow object,
     and "the lego bricks" are the ones not being moved. A reference that names only
-    the moved object, or every object ("far from everything"), keeps it."""
+    the moved object, or every object ("far from everything"), keeps it.
+
+    When the parser read a relation or a position as describing the object to move
+    and the scene has only one object of its kind without it, the words say where it
+    goes instead (:attr:`Query.destination`)."""
+    query = _destination_reading(query, scene)
     moved = scene.moved  # identified by the Grounder (reasoning.moved_object)
     named = None
     if query.target is not None:
@@ -137,6 +142,19 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
     if moved is not None:
         target = moved
     return Grounding(query, scene, resolved, target, scene_unit(scene))
+
+
+def _destination_reading(query: Query, scene: Scene) -> Query:
+    """``query.destination`` when its object to move names one object of the scene
+    without the words the parser gave it, else ``query``."""
+    other = query.destination
+    if other is None or other.target is None:
+        return query
+    try:
+        plain = resolve_reference(other.target, scene)
+    except ObjectNotFoundError:
+        return query
+    return other if len(plain.objects) == 1 else query
 
 
 def scene_unit(scene: Scene) -> float:

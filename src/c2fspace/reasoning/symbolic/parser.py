@@ -30,6 +30,7 @@ which words it did not understand and what it had understood before them.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 from functools import cache
 
 from c2fspace.core.errors import ParseError
@@ -228,6 +229,27 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     target.text,
                 )
                 clauses.append(Clause(side, (TABLE,), None, " ".join(words[-3:])))
+        destination: tuple[Reference | None, list[Clause]] | None = None
+        if clauses and target is not None and target.selectors:
+            # "position the duck at the bottom right, close to the plate": the position
+            # may say where it goes (the grounding decides, see Query.destination)
+            last = target.selectors[-1]
+            side = TABLE_SIDE.get(last.key) if last.anchor is None else None
+            phrase = next(
+                (
+                    " ".join(k)
+                    for k, v in POSITION_PHRASES.items()
+                    if v == last.key and target.text.endswith(" ".join(k))
+                ),
+                None,
+            )
+            if side is not None and phrase is not None:
+                plain = replace(
+                    target,
+                    selectors=target.selectors[:-1],
+                    text=target.text[: -len(phrase)].rstrip(),
+                )
+                destination = (plain, [Clause(side, (TABLE,), None, phrase), *clauses])
         if not clauses:
             raise self.fail(clauses, target, "no spatial relation found")
         notes: list[str] = []
@@ -254,6 +276,10 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             and len(clauses[0].anchors) == 1
         ):
             q = Qualifier(clauses[0].relation, clauses[0].anchors[0])
+            if clauses[0].relation != "inside":
+                # "put the duck close to the plate in the corner": it may say where it
+                # goes ("the mug in the tray" names where the mug is: kept a qualifier)
+                destination = (target, list(clauses))
             target = Reference(
                 target.noun,
                 target.color,
@@ -270,7 +296,18 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             notes.append("read 'not " + "/".join(NEGATED) + "' as the opposite")
         if self.skipped:
             notes.append("ignored: " + "; ".join(self.skipped))
-        return Query(tuple(clauses), target, self.text, tuple(notes))
+        other = None
+        if destination is not None:
+            plain_target, plain_clauses = destination
+            if negated:
+                plain_clauses = [self._negated(c, plain_target) for c in plain_clauses]
+            other = Query(
+                tuple(plain_clauses),
+                plain_target,
+                self.text,
+                (*notes, "read every relation as where the object goes"),
+            )
+        return Query(tuple(clauses), target, self.text, tuple(notes), destination=other)
 
     def _negated(self, c: Clause, target: Reference | None) -> Clause:
         """The clause a negated one means ("don't put it near the bowl": far from it)."""

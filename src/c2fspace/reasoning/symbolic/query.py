@@ -94,6 +94,9 @@ class Reference:
         text: the words as written (normalised tokens joined by spaces).
         count: how many it named, when it said ("the two balls on the left": the two
             leftmost); a hint to the resolver, not part of the program (:meth:`to_dict`).
+        word: the noun as written ("cube" for the canonical "block"); a hint to the
+            resolver (a scene label that is the very word wins over its synonyms), not
+            part of the program.
     """
 
     noun: str
@@ -104,6 +107,7 @@ class Reference:
     plural: bool = False
     text: str = ""
     count: int | None = None
+    word: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         if not self.noun:
@@ -189,12 +193,21 @@ class Clause:
 
 @dataclass(frozen=True)
 class Query:
-    """A parsed instruction: what to move (``target``, may be None for "it") and where."""
+    """A parsed instruction: what to move (``target``, may be None for "it") and where.
+
+    ``destination`` is the other reading of an instruction whose first relation or
+    position the parser took as describing the object to move ("put the duck close to
+    the plate in the corner", "position the duck at the bottom right, close to the
+    plate"): there they say where it goes. :func:`.grounding.ground_query` takes it
+    when the object to move is the only one of its kind without them, so that the
+    words could not have been there to tell it apart. Not part of the program.
+    """
 
     clauses: tuple[Clause, ...]
     target: Reference | None = None
     text: str = ""
     notes: tuple[str, ...] = field(default=())
+    destination: Query | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if not self.clauses:

@@ -209,9 +209,11 @@ class ReferenceParser(Cursor):
             self.i = start
             return None
         canon, n, is_plural = noun_m
+        word = " ".join(self.t[self.i : self.i + n])
         self.i += n
         if self.peek() in GENERIC_HEADS and self._noun_at(self.i + 1) is None:
             self.i += 1  # "the duck toy", "the mug object"
+            word = ""  # "the cube(-like) thing": of the cube's kind, not the very label
         noun_end = self.i
         plural = plural or is_plural
         quals: list[Qualifier] = []
@@ -222,6 +224,9 @@ class ReferenceParser(Cursor):
             if (
                 pos is not None
                 and self.peek(pos[1]) not in POS_BLOCKERS
+                and not (
+                    self.peek(pos[1]) in ("left", "right") and self.peek(pos[1] + 1) == "corner"
+                )
                 and (rel_here is None or rel_here[1] <= pos[1])
                 and not (self.peek() == "from" and self._noun_follows(pos[1]))
             ):
@@ -268,6 +273,17 @@ class ReferenceParser(Cursor):
                     # "the bear that is further down": the lowest of them
                     self.i += bare[1]
                     selectors.append(Selector(SIDE_KEY[str(bare[0])], rank or 1))
+                    rank = None
+                    continue
+                at = self.match(POSITION_PHRASES)
+                if (
+                    at is not None
+                    and self.peek(at[1]) not in POS_BLOCKERS
+                    and self.peek(at[1]) not in ("than", "from")
+                ):
+                    # "the bear which is on the right": the rightmost of them
+                    self.i += at[1]
+                    selectors.append(Selector(str(at[0]), rank or 1))
                     rank = None
                     continue
             self.i = save
@@ -342,14 +358,14 @@ class ReferenceParser(Cursor):
                         ref = self._finish(
                             start, canon, color, attributes, selectors, size, rank, plural, quals
                         )
-                        return replace(ref, count=count)
+                        return replace(ref, count=count, word=word)
                 self.i = save
             break
         if proximity is not None:
             self.i = start
             return None
         ref = self._finish(start, canon, color, attributes, selectors, size, rank, plural, quals)
-        return replace(ref, count=count)
+        return replace(ref, count=count, word=word)
 
     def _finish(
         self,

@@ -179,6 +179,12 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
     if not levels:
         raise _not_found(ref, scene, f"no {ref.noun}")
     cands = levels[min(levels)]
+    if not (ref.plural or ref.selectors or ref.color) and ref.word and min(levels) == 0:
+        # "the cube" when the scene labels one object "cube" and others "block": that one
+        # ("the third cube from the right", "the blue block" still count them all)
+        exact = [o for o in cands if o.label and " ".join(tokenize(o.label)) == ref.word]
+        if exact:
+            cands = exact
     if ref.color is not None:
         # a colour chooses among the objects the noun names (its label, a synonym, a
         # broader label: "the grey container" is the grey bowl, not the white container),
