@@ -20,6 +20,13 @@ __all__ = ["Rewrite", "REWRITES", "rewrite"]
 
 #: a noun phrase: a determiner and one to four words ("the pink bowl")
 NP = r"((?:the|a) (?:[a-z]+ ){0,3}?[a-z]+)"
+#: a noun phrase that ends the part a rule rewrites: as long as it can be, up to the end,
+#: a punctuation mark or a word that starts another part ("the blue cube and ...")
+NP_END = (
+    r"((?:the|a) (?:[a-z]+ ){0,3}[a-z]+)(?=\s*(?:$|[,.;!?]|(?:and|but|while|so|then|with|"
+    r"without|to|on|in|at|near|next|beside|above|below|under|left|right|which|that|where|"
+    r"just|about|please|if|for|from|than|of)\b))"
+)
 
 #: clock directions seen from above, 12 o'clock at the top of the picture
 _CLOCK = {
@@ -30,6 +37,25 @@ _CLOCK = {
 _CLOCK_WORDS = r"(\d{1,2}) ?o ?'? ?clock(?: position| direction| side| spot| point)?"
 _GERUND_BASE = {"putt": "put", "sett": "set", "dropp": "drop", "grabb": "grab"}
 _GERUND_E = ("plac", "mov", "relocat", "leav", "slid", "nudg", "tak")
+
+
+#: a direction word after "level with X, on its ..." or "past X going ...", as a relation
+_SIDE_OF = {
+    "left": "to the left of", "right": "to the right of", "top": "above", "bottom": "below",
+    "up": "above", "down": "below", "upper": "above", "lower": "below", "higher": "above",
+    "above": "above", "below": "below", "upward": "above", "downward": "below",
+}  # fmt: skip
+#: "level with", "in line with", "lined up with": the same row (or column) as an object
+_ALIGNED = (
+    r"(?:(?:roughly|about|approximately|exactly|directly|right|more or less|perfectly) )?"
+    r"(?:level|in line|in a line|aligned|lined up|even|flush|in the same row|in the same line)"
+    r" with "
+)
+#: "at the same height as", "on the same row as"
+_SAME = (
+    r"(?:(?:at|on|in) )?(?:(?:roughly|about|approximately|exactly|more or less) )?(?:the )?"
+    r"same (?:height|level|row|line|vertical position|horizontal position|column|y|x) as "
+)
 
 
 @dataclass(frozen=True)
@@ -93,7 +119,54 @@ def _base_verb(m: re.Match[str]) -> str:
     return stem + "e" if stem in _GERUND_E else stem
 
 
+def _abbreviation_rule() -> Rewrite:
+    """Text-speak and short forms (words.json ``abbreviations``: "pls", "abv", "b/w",
+    "rhs", "nxt") spelled out, each a whole word."""
+    from c2fspace.reasoning.symbolic.words import word_map
+
+    table = {str(k): str(v) for k, v in word_map("abbreviations").items()}
+    words = "|".join(re.escape(k) for k in sorted(table, key=len, reverse=True))
+    return Rewrite(
+        re.compile(r"(?<![\w/&.])(?:" + words + r")(?![\w/&])"),
+        lambda m: table[m.group(0)],
+        "put the duck abv the plate pls",
+    )
+
+
+def _side_of(m: re.Match[str]) -> str:
+    """ "level with the bowl, on its right" -> "to the right of the bowl"."""
+    return f"{_SIDE_OF[m.group(2)]} {m.group(1)}"
+
+
 REWRITES: tuple[Rewrite, ...] = (
+    _abbreviation_rule(),
+    # "next 2 the plate": next to it
+    _rule(
+        r"\b(next|close|closer|near|nearer|up|over) 2 (?=(?:the|a|it|that|this)\b)",
+        r"\1 to ",
+        "plz put the duck next 2 the plate",
+    ),
+    # "1. pick up the duck 2. place it ...": steps numbered in a list
+    _rule(
+        r"(?:^|(?<=[\s,;:]))(?:step )?\d{1,2}[.):] +(?=[a-z])",
+        " , ",
+        "1. pick up the duck 2. place it right of the plate",
+    ),
+    # "the duck, next to the plate": the object to move, then where
+    _rule(
+        r"^\W*" + NP + r" ?[,:] +(?=(?:(?:just|right|directly|somewhere|a bit|a little) )?"
+        r"(?:next|near|close|left|right|above|below|under|beneath|behind|in front|on|in|inside|"
+        r"into|between|beside|by|to|far|at|toward|towards)\b)",
+        r"put \1 ",
+        "the duck, next to the plate",
+    ),
+    # "tray, left side": the left side of the tray
+    _rule(
+        r"^\W*(?:the )?((?:[a-z]+ ){0,2}?[a-z]+) ?[,:] +(?:on |at |to )?(?:the |its )?(left|right|"
+        r"top|bottom|far|near|front|back|upper|lower)(?: hand)? (side|end|edge|part)\W*$",
+        r"on the \2 \3 of the \1",
+        "tray, left side",
+    ),
     # clock directions as sides
     _rule(r"(\w)'s " + _CLOCK_WORDS, _clock_possessive, "at the bowl's 3 o'clock"),
     _rule(
@@ -165,6 +238,243 @@ REWRITES: tuple[Rewrite, ...] = (
         r" of) it)\b)",
         r", so that \1 is ",
         "left of the box with the bowl below it",
+    ),
+    # "level with the bowl, on its right", "at the same height as the bowl but further
+    # left", "in line with the ring, above it": the side named after the alignment
+    _rule(
+        r"\b(?:" + _ALIGNED + "|" + _SAME + ")" + NP + r",? (?:(?:and|but|just|directly|right|"
+        r"only) )*(?:(?:on|to|at) )?its (left|right|top|bottom)(?: hand)?(?: side)?\b",
+        _side_of,
+        "level with the bowl, on its right",
+    ),
+    _rule(
+        r"\b(?:" + _ALIGNED + "|" + _SAME + ")" + NP + r",? (?:(?:and|but|just|directly|right|"
+        r"only|slightly|somewhat|a bit|a little|a little bit|further|farther|more|over) )*"
+        r"(?:(?:to|on|over to) the )?(left|right|higher|lower|up|down|above|below)\b"
+        r"(?! of (?!it\b|that\b|them\b))(?: (?:of|than) (?:it|that|them))?",
+        _side_of,
+        "at the same height as the bowl but further left",
+    ),
+    _rule(
+        r"\b" + _ALIGNED + NP + r",? (?:(?:and|but|just|directly|right|slightly|a bit|a little)"
+        r" )*((?:to the )?(?:left|right) of|above|below|under|underneath|beneath|over|behind|"
+        r"in front of|next to|beside) (?:it|them)\b",
+        r"\2 \1",
+        "in line with the cylinder, above it",
+    ),
+    # "in line with the bowl and the domino": on the line through them, past the second
+    _rule(
+        r"\b" + _ALIGNED + NP + r" and " + NP_END,
+        r"on the other side of \2 from \1",
+        "in line with the bowl and the domino",
+    ),
+    # "level with the bowl", "at the same height as the bowl" with no side: beside it
+    _rule(
+        r"\b(?:" + _ALIGNED + "|" + _SAME + ")" + r"(?=(?:the|a) )",
+        "beside ",
+        "put it level with the bowl",
+    ),
+    # "just past the plate going right": to the right of the plate
+    _rule(
+        r"\b(?:just |a bit |a little |slightly )?(?:past|beyond) " + NP + r",? (?:going|heading|"
+        r"moving|travelling|traveling|toward|towards|to|on|in the direction of) (?:the )?"
+        r"(left|right|up|down|top|bottom|upward|downward)s?\b(?! of\b)(?: side| direction)?",
+        _side_of,
+        "just past the plate going right",
+    ),
+    # "on the side of the bowl facing the mug", "on the mug's side of the bowl": between
+    # them, close to the bowl
+    _rule(
+        r"\b(?:(?:on|at|to|by) )?the (?:side|edge|part) of (?!the (?:table|tabletop|desk|"
+        r"workspace|image|picture|photo)\b)" + NP + r",? (?:that is |which is |that"
+        r" |which )?(?:facing|faces|face|nearest|nearest to|closest to|closer to|nearer to|"
+        r"nearer|toward|towards|pointing at|pointing to|pointing toward|pointing towards|"
+        r"looking at|turned to|turned toward|turned towards) " + NP_END,
+        r"between \1 and \2 and close to \1",
+        "on the side of the bowl facing the mug",
+    ),
+    _rule(
+        r"\b(?:(?:on|at|to|by) )" + NP + r"'s side of " + NP_END,
+        r"between \2 and \1 and close to \2",
+        "put it on the mug's side of the bowl",
+    ),
+    # "midway along the line from the plate to the ball": between them
+    _rule(
+        r"\b(?:(?:midway|halfway|partway|part way) (?:along|on) the (?:straight )?(?:line|path|"
+        r"way|segment) (?:from|between|joining|connecting) " + NP + r" (?:to|and) |(?:along|on) "
+        r"the (?:straight )?(?:line|path|segment) (?:between|joining|connecting) " + NP + " and )",
+        lambda m: f"between {m.group(1) or m.group(2)} and ",
+        "midway along the line from the plate to the ball",
+    ),
+    # "below the middle of the table": its bottom half
+    _rule(
+        r"\b(?:just |somewhere |anywhere )?(below|under|beneath|underneath|above|over|left of|"
+        r"right of|to the left of|to the right of) the (?:middle|centre|center) (?:line )?of the "
+        r"(?:table|tabletop|desk|image|picture|photo)\b",
+        lambda m: (
+            "in the "
+            + {
+                "below": "bottom",
+                "under": "bottom",
+                "beneath": "bottom",
+                "underneath": "bottom",
+                "above": "top",
+                "over": "top",
+            }.get(m.group(1), "left" if "left" in m.group(1) else "right")
+            + " half of the table"
+        ),
+        "put the lego brick below the middle of the table",
+    ),  # fmt: skip
+    # "the centre of the image": the middle of the table
+    _rule(
+        r"\b(centre|center|middle) of the (?:image|picture|photo|photograph|frame|view|scene|"
+        r"screen)\b",
+        r"\1 of the table",
+        "at the center of the image",
+    ),
+    # "at the bottom right": that corner of the table ("the bottom right of the tray" kept)
+    _rule(
+        r"\b(at|in|on|to|into|toward|towards) the (top|bottom|upper|lower) (left|right)"
+        r"\b(?![- ](?:hand|corner|of|side|edge|end|quadrant|part|area|region|section|quarter|"
+        r"half)\b)",
+        r"\1 the \2 \3 corner",
+        "position the duck at the bottom right, close to the plate",
+    ),
+    # "the edge of the table nearest the ball", "the corner near the plate": the band
+    # along the table's border ("outside" the table), near the ball
+    _rule(
+        r"\b(?:(?:at|on|along|to|toward|towards|by|in|into) )?the (?:(?:outer|closest|nearest) )?"
+        r"(?:edge|border|rim|corner|boundary)(?: of the (?:table|tabletop|desk|workspace))? "
+        r"(?:that is |which is )?(?:nearest to|nearest|closest to|closest|near to|near|next to|"
+        r"by|beside|nearer to|nearer|closer to) (?!the (?:camera|robot|viewer|observer)\b)"
+        + NP_END,
+        r"outside the table and near \1",
+        "put the domino at the edge of the table nearest the ball",
+    ),
+    _rule(
+        r"\b(?:(?:at|on|along|to|toward|towards|by|near|close to) )?the (?:outer )?(?:edge|"
+        r"edges|border|rim|perimeter|boundary) of the (?:table|tabletop|desk|workspace)\b|"
+        r"\b(?:at|on|along|to|toward|towards|by|near|close to) the (?:table|tabletop|desk) ?(?:'s )?"
+        r"(?:edge|border|rim)\b(?! (?:closest|nearest|near|nearer|closer|farthest|furthest|"
+        r"facing|toward|towards)(?: to)? (?:me|us|you|the camera|the robot|the viewer)\b)",
+        "outside the table",
+        "put the domino near the edge of the table",
+    ),
+    _rule(
+        r"\boutside the table (?:that is |which is )?(?:closest to|nearest to|nearest|closest|"
+        r"near to|near|nearer to|closer to|by|next to|beside) (?=(?:the|a) )",
+        "outside the table and near ",
+        "outside the table near the ball",
+    ),
+    # "the table edge closest to me": the bottom of the picture (the camera's side)
+    _rule(
+        r"\bthe (?:table |tabletop |desk )?(edge|side|end|border)(?: of the (?:table|tabletop|desk))?"
+        r" (?:that is |which is )?(closest|nearest|nearer|closer|farthest|furthest|further|farther)"
+        r"(?: to| from)? (?:me|us|you|the camera|the viewer|the robot)\b",
+        lambda m: (
+            "the "
+            + ("bottom" if m.group(2) in ("closest", "nearest", "nearer", "closer") else "top")
+            + f" {m.group(1)} of the table"
+        ),
+        "put the domino at the table edge closest to me",
+    ),
+    # "so the tray is between it and the plate": on the other side of the tray
+    _rule(
+        r"\bso (?:that )?" + NP + r" (?:is|sits|lies|ends up|stands|will be|would be) (?:right |"
+        r"directly |exactly )?(?:in )?between (?:it|them) and " + NP_END,
+        r"on the other side of \1 from \2",
+        "put the duck so the tray is between it and the plate",
+    ),
+    # "a little way from the tray": near it; "a long way from": far from it
+    _rule(
+        r"\ba (?:little|short|small|tiny|wee) (?:way|bit|distance) (?:away )?from\b",
+        "near",
+        "put the duck a little way from the tray",
+    ),
+    _rule(
+        r"\b(?:a (?:long|good|fair) way|a long distance|a good distance) (?:away )?from\b",
+        "far from",
+        "a good way from the tray",
+    ),
+    # "where there is the most free space": the open area of the table
+    _rule(
+        r"\b(?:where|wherever) there (?:is|s) (?:the )?(?:most|more|lots of|plenty of|a lot of)"
+        r" (?:free |empty |open )?(?:space|room)\b",
+        "in an open area",
+        "put the duck where there is the most free space",
+    ),
+    # "near whatever is in the tray": the objects in it
+    _rule(
+        r"\bwhatever (?:is|sits|lies|stands|s) (?=(?:in|on|inside|on top of|next to|near|beside)"
+        r" )",
+        "the things ",
+        "put the duck near whatever is in the tray",
+    ),
+    # "drop it off next to the plate": drop it
+    _rule(
+        r"\b(drop|drops|set|sets) ((?:it|them|this|that|(?:the|a) (?:[a-z]+ ){0,2}?[a-z]+) )off"
+        r"\b(?! (?:the|a|of)\b)",
+        r"\1 \2",
+        "grab the duck and drop it off right next to the plate",
+    ),
+    # "off to the left of": to the left of
+    _rule(r"\boff (?=to the )", "", "off to the left of everything"),
+    # ", leaving a small gap": how the object is placed, not where
+    _rule(
+        r",? (?:leaving|leave|with|keeping|keep) (?:a |some )?(?:(?:small|little|tiny|bit of|"
+        r"bit of a|slight|narrow) )?(?:gap|space|room|clearance|margin)(?: between (?:them|it and"
+        r" (?:it|them)))?(?=\s*(?:$|[,.;!?]))",
+        "",
+        "right above the cube, leaving a small gap",
+    ),
+    # "2x", "x2": times (before the comparatives: "2x further from X than A is" is a
+    # distance)
+    _rule(r"(\d+(?:\.\d+)?)\s*x\b", r"\1 times", "2x as far"),
+    _rule(r"\bx\s*(\d+(?:\.\d+)?)\b", r"\1 times", "x2 the distance"),
+    # distances said other ways: "the bowl-to-domino distance", "the distance separating
+    # A and B", "as far apart as the bears", "spaced like the two bears", "the same
+    # distance the bears are apart", "so that its distance to X equals the distance from A
+    # to B", "the same distance away as A is from it"
+    _rule(
+        r"\bthe ([a-z]+(?: [a-z]+)?)[- ]to[- ](?:the )?([a-z]+(?: [a-z]+)?) (distance|gap|spacing|"
+        r"separation)\b",
+        r"the \3 between the \1 and the \2",
+        "by an amount equal to the bowl-to-domino distance",
+    ),
+    _rule(
+        r"\b(distance|gap|spacing|separation|space) (?:that |which )?(?:separating|separates|"
+        r"dividing|divides|that is between|which is between) " + NP + r" (?:and|from) ",
+        r"\1 between \2 and ",
+        "at the distance separating the bowl and the domino",
+    ),
+    _rule(
+        r"\b(?:(?:by|at|with) )?(?:the same distance|the same gap|as far|as much|the distance)"
+        r" (?:as |that )?" + NP + r" (?:are|is) (?:apart|from each other|from one another)\b",
+        r"at the distance between \1",
+        "below the domino by the same distance the bears are apart",
+    ),
+    _rule(
+        r"\b(?:spaced|separated|apart) (?:like|as|the same as|as far as|as much as) " + NP_END,
+        r"at the distance between \1",
+        "above the domino, spaced like the two bears",
+    ),
+    _rule(
+        r"\bso (?:that )?its (?:distance|gap) (?:to|from) " + NP + r" (?:equals|is equal to|is the"
+        r" same as|matches|is) the (?:distance|gap) (?:from|between) "
+        + NP
+        + r" (?:to|and) "
+        + NP_END,
+        r"as far from \1 as \2 is from \3",
+        "so that its distance to the domino equals the distance from the bowl to the block",
+    ),
+    _rule(
+        r"\b(of|from|to|by|near|beside) "
+        + NP
+        + r",? (?:at )?the same distance (?:away )?as "
+        + NP
+        + r" (is|are) from (?:it|them)\b",
+        r"\1 \2, at the same distance as \3 \4 from \2",
+        "right of the upper bear, the same distance away as the lower bear is from it",
     ),
     # "further from the box than the bowl is": far from the box ("two times further
     # from ... than ..." is a distance, left alone)
@@ -259,9 +569,7 @@ REWRITES: tuple[Rewrite, ...] = (
         "whichever brick is closer",
     ),
     _rule(r"\bwhichever\b", "the", "next to whichever"),
-    # "2x", "x2": times; "by -3 times": a sign, kept
-    _rule(r"(\d+(?:\.\d+)?)\s*x\b", r"\1 times", "2x as far"),
-    _rule(r"\bx\s*(\d+(?:\.\d+)?)\b", r"\1 times", "x2 the distance"),
+    # "by -3 times": a sign, kept
     _rule(r"(?<![\w.])-\s*(?=\d)", " minus ", "by -3 times"),
     _rule(r"-", " ", "teddy-bear"),
     _rule(r";", " , ", "left of the ring; above the cube"),  # a clause boundary

@@ -511,9 +511,10 @@ def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
 def _table_field(
     rel: str, shape: tuple[int, int], workspace: np.ndarray | None = None
 ) -> np.ndarray:
-    """A part of the table: its left / right / top / bottom third, or its middle; of
-    the workspace's bounding box when the scene has one (the table inside a floor
-    border), else of the image."""
+    """A part of the table: its left / right / top / bottom third, its middle, or
+    (``outside``: "at the edge of the table") the band along its border; of the
+    workspace's bounding box when the scene has one (the table inside a floor border),
+    else of the image."""
     xs, ys = pixel_grid(shape)
     x0, y0, w, h = 0.0, 0.0, float(shape[1]), float(shape[0])
     if workspace is not None and workspace.any():
@@ -535,6 +536,10 @@ def _table_field(
         )
     if rel in ("inside", "near"):
         return np.exp(-0.5 * ((xs - w / 2) / (w / 5)) ** 2 - 0.5 * ((ys - h / 2) / (h / 5)) ** 2)
+    if rel == "outside":
+        # 1 at the border, falling off over an eighth of the shorter side
+        border = np.minimum(np.minimum(xs, w - 1 - xs), np.minimum(ys, h - 1 - ys))
+        return np.exp(-0.5 * (np.maximum(border, 0.0) / (min(w, h) / 8)) ** 2)
     raise ReasoningError(f"'{rel}' the table is not a place on the table; name an object instead")
 
 
