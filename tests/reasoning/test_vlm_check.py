@@ -51,7 +51,9 @@ def test_check_finds_the_profile_behind_an_alias(family, profile):
     result, _ = _check("team-vision-model", family)
     assert result.profile == "generic"
     assert result.best_profile == profile
-    assert not result.lands  # read as generic pixels it misses
+    # Gemini's box_2d and Molmo's <point> tags name their family and are read in its
+    # frame even as generic; Qwen's bbox_2d does not say its frame (pixels or 0-1000)
+    assert result.lands == (family != "qwen")
     assert any("--profile " + profile in line for line in result.lines())
 
 

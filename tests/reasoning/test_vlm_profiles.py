@@ -123,13 +123,33 @@ def test_native_frames_hold_on_a_large_photo(model):
     assert err <= tol, f"{model}: {err:.1f} px off at scale {layout_scale}"
 
 
-def test_without_the_profile_native_answers_are_misplaced_or_refused():
-    """The failure the profiles fix: a Gemini answer read as generic pixels."""
-    try:
-        err, _, _ = ground_with("gemini-2.5-flash", "gemini", profile="generic")
-    except VLMResponseError:
-        return  # refused: no usable answer
-    assert err > 50
+@pytest.mark.parametrize(
+    "model, family, frame",
+    [
+        ("gemini-2.5-flash", "gemini", "0-1000:yx"),
+        ("Qwen/Qwen2-VL-7B-Instruct", "qwen2", "0-1000"),
+        ("google/paligemma2-10b-mix-448", "paligemma", "0-1024:yx"),
+        ("moonshotai/Kimi-VL-A3B-Instruct", "kimi", "normalized"),
+    ],
+)
+def test_a_family_form_is_read_in_its_own_frame_without_the_profile(model, family, frame):
+    """Behind an alias (the generic profile, pixels), an answer in a form that names its
+    family (box_2d, <|box_start|>, <locNNNN>) or is plainly in 0-1 is read in that frame,
+    not as pixels of the picture, and the exchange record says which frame was read."""
+    family = MODELS[model][1]
+    err, region, _ = ground_with(model, family, profile="generic")
+    assert err <= 2.0, f"{model}: ellipse {err:.1f} px off"
+    rec = next(r for r in region.trace["exchanges"] if "propose" in r["name"])
+    assert rec["frame_read"] == frame
+
+
+def test_a_form_that_does_not_say_its_frame_is_refused_with_the_profiles_to_name():
+    """Qwen's bbox_2d is pixels for Qwen2.5-VL and 0-1000 for Qwen3-VL: behind an alias it
+    is refused (re-asked), never read as one of them, and the error names both."""
+    with pytest.raises(VLMResponseError, match="qwen2.5-vl or qwen3-vl"):
+        ground_with(
+            "Qwen/Qwen3-VL-8B-Instruct", MODELS["Qwen/Qwen3-VL-8B-Instruct"][1], profile="generic"
+        )
 
 
 def test_profile_override_for_a_deployment_alias():

@@ -247,3 +247,26 @@ def test_yx_frame_reads_pairs_y_first():
         layout,
     )
     assert (e.cx, e.cy) == (300, 100)
+
+
+def test_a_truncated_answer_of_ours_is_not_read_as_a_family_form():
+    # its number lists are our own fields cut off, not bare boxes of LLaVA or CogVLM
+    from c2fspace.reasoning.vlm.frames import parse_frame
+    from c2fspace.reasoning.vlm.wire import native_frame_read, read_native
+
+    text = '{"center_coordinates": [[0.4, 0.2]], "semi_axes_lengths": [[0.1, 0.'
+    assert read_native(text, (), parse_frame("pixel")) is None
+    assert native_frame_read(text, ()) is None
+    with pytest.raises(ParseError, match="truncated"):
+        parse_proposal(text, (480, 640))
+
+
+def test_a_self_identifying_form_is_read_in_its_familys_frame_under_any_profile():
+    from c2fspace.reasoning.vlm.wire import native_frame_read
+
+    # DeepSeek-VL2's det tokens, 0-999 over the picture: (100, 200)-(300, 400)
+    text = "<|ref|>the spot<|/ref|><|det|>[[156, 416, 468, 832]]<|/det|>"
+    (e,) = parse_proposal(text, (480, 640))
+    assert native_frame_read(text, ()) == "0-999"
+    assert abs(e.cx - 200.0) < 1.5 and abs(e.cy - 300.0) < 1.5
+    assert abs(e.a - 100.0) < 1.5 and abs(e.b - 100.0) < 1.5

@@ -214,9 +214,12 @@ class VLMBackend(BackendBase):
             and pic.frame.kind in ("pixel", "picture")
             and wire.looks_normalised(comps[-1].text)
         )
+        native_frame = wire.native_frame_read(comps[-1].text, self.forms) if comps else None
         self._record(f"round{request.round}-{name}", prompt, comps, pic)
         if normalised:  # the trace says the answer was read in another frame than asked
             self._local.exchanges[-1]["frame_read"] = "normalized"
+        elif native_frame is not None:  # a family's own form, read in its own frame
+            self._local.exchanges[-1]["frame_read"] = native_frame
         return ellipses
 
     def validate_physical(self, request: ValidationRequest) -> Verdict:
@@ -336,7 +339,10 @@ class VLMBackend(BackendBase):
             schema_name="placement_points",
             what="point answer",
         )
+        native_frame = wire.native_frame_read(comps[-1].text, self.forms) if comps else None
         self._record("points", prompt, comps, pic)
+        if native_frame is not None:
+            self._local.exchanges[-1]["frame_read"] = native_frame
         return pts, pic.image, self.pop_exchanges()
 
     # ------------------------------------------------------------------ helpers

@@ -155,6 +155,12 @@ def check_model(config: VLMConfig, backend: VLMBackend | None = None) -> CheckRe
     if readable:
         low = min(readable.values())
         tied = [k for k, v in readable.items() if v <= low + 0.5]
+        # a profile that lists the answer's form beats one that reads it only as a
+        # family's self-identifying form (wire.SELF_IDENTIFYING): name the family
+        own = [
+            k for k in tied if wire.native_frame_read(comp.text, PROFILES[k].native_forms) is None
+        ]
+        tied = own or tied
         best = backend.profile.name if backend.profile.name in tied else tied[0]
     return CheckResult(
         model=backend.client.model,

@@ -19,6 +19,11 @@ eigenvalues), exact for points spread evenly on an ellipse's outline, e.g. its
 four extreme points), one point a circle of POINT_RADIUS_FRACTION of the shorter
 image side.
 
+An answer in a native form that names its family (``<|box_start|>``, ``<|det|>``,
+``<loc_N>``, ``box_2d``, ...: :data:`SELF_IDENTIFYING`) is read in that family's
+documented frame even under a profile that does not list it (logged, and the exchange
+record says ``"frame_read"``).
+
 A proposal asked in pixels whose every number lies in [0, 1] is read as fractions
 of the picture (a model answering in its own normalised frame; a warning is logged
 and the exchange record says ``"frame_read": "normalized"``).
@@ -52,6 +57,9 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "looks_normalised",
+    "native_frame_read",
+    "read_native",
+    "SELF_IDENTIFYING",
     "PROPOSAL_SCHEMA",
     "VERDICT_SCHEMA",
     "ANALYSIS_SCHEMA",
@@ -159,6 +167,124 @@ def extract_json(text: str | dict[str, Any]) -> dict[str, Any]:
 
 POINT_RADIUS_FRACTION = 0.05  # one native point -> a circle of 5% of the shorter side
 
+#: Native forms that name their family, each with the frame its family documents
+#: (:mod:`.native`): an answer in one of them is read in that frame even when the profile
+#: does not list the form (a model behind an alias, or the ``generic`` profile), with a
+#: warning, rather than refused or read as pixels. Qwen's ``bbox_2d`` (pixels for
+#: Qwen2.5-VL, 0-1000 for Qwen3-VL) and bare lists (0-1 for LLaVA, 0-1000 for CogVLM)
+#: do not say their frame and are not here.
+SELF_IDENTIFYING: dict[str, str] = {
+    "qwen2": "0-1000",
+    "internvl": "0-1000",
+    "glm": "0-1000",
+    "deepseek": "0-999",
+    "tagged": "0-1000",
+    "paligemma": "0-1024:yx",
+    "florence": "0-1000",
+    "molmo": "0-100",
+    "gemini": "0-1000:yx",
+}
+
+
+_WARNED: set[str] = set()
+
+
+def read_native(
+    answer: str | dict[str, Any], forms: tuple[str, ...], frame: CoordinateFrame
+) -> tuple[NativeAnswer, CoordinateFrame] | None:
+    """The native boxes and points of ``answer`` and the frame to read them in: the
+    profile's ``forms`` in ``frame`` first, then any :data:`SELF_IDENTIFYING` form in
+    its family's own frame (logged); ``None`` when there is none."""
+    if not isinstance(answer, str):
+        return None
+    if forms:
+        native = parse_native(answer, forms, frame)
+        if native:
+            return native, frame
+    for form, own in SELF_IDENTIFYING.items():
+        if form in forms:
+            continue
+        native = parse_native(answer, (form,), parse_frame(own))
+        if native:
+            if form in _WARNED:
+                return native, parse_frame(own)
+            _WARNED.add(form)  # once per form and process: every answer would repeat it
+            log.warning(
+                "the model answered in %s's own form (%s); read it in that family's frame "
+                "%s (name the model's profile with --profile to say so)",
+                form,
+                native.form,
+                own,
+            )
+            return native, parse_frame(own)
+    for form in ("qwen", "lists"):  # frames that differ within the family: only 0-1 is sure
+        if form in forms or _own_json_attempt(answer):
+            continue
+        native = parse_native(answer, (form,), parse_frame("normalized"))
+        if native and _all_fractions(native):
+            return native, parse_frame("normalized")
+    return None
+
+
+#: the native forms whose frame differs within their family, and what to name instead
+_AMBIGUOUS = {
+    "qwen": "Qwen's bbox_2d / point_2d, in pixels for Qwen2.5-VL and 0-1000 for Qwen3-VL "
+    "(--profile qwen2.5-vl or qwen3-vl)",
+    "lists": "bare [x1, y1, x2, y2] lists, 0-1 for LLaVA and 0-1000 for CogVLM "
+    "(--profile llava or cogvlm)",
+}
+
+
+def _ambiguous_native(answer: str | dict[str, Any], forms: tuple[str, ...]) -> ParseError | None:
+    """A :class:`ParseError` naming the family form ``answer`` is in when that form does
+    not say its frame (:data:`_AMBIGUOUS`) and the profile does not list it."""
+    if not isinstance(answer, str) or _own_json_attempt(answer):
+        return None
+    for form, what in _AMBIGUOUS.items():
+        if form not in forms and parse_native(answer, (form,), parse_frame("pixel")):
+            return ParseError(
+                f"the answer is a box in {what}, and which frame it is in cannot be told; "
+                "answer with center_coordinates and semi_axes_lengths in the picture's "
+                "pixels (c2fspace users: name the profile, or run `c2fspace vlm check`)"
+            )
+    return None
+
+
+def _own_json_attempt(text: str) -> bool:
+    """``text`` names our answer's fields (a truncated or malformed answer of ours, whose
+    number lists are not a family's boxes)."""
+    return bool(re.search(r"center_coordinates|semi_axes|\"points\"|\"judgment\"", text))
+
+
+def _all_fractions(native: NativeAnswer) -> bool:
+    nums = [v for b in native.boxes for v in b] + [v for p in native.points for v in p]
+    return bool(nums) and all(0.0 <= v <= 1.0 for v in nums) and any(0.0 < v < 1.0 for v in nums)
+
+
+def native_frame_read(answer: str | dict[str, Any], forms: tuple[str, ...]) -> str | None:
+    """The frame :func:`read_native` reads ``answer`` in when it is a self-identifying
+    form the profile's ``forms`` do not list, else ``None`` (for the exchange record)."""
+    if not isinstance(answer, str):
+        return None
+    try:
+        data = extract_json(answer)
+        if any(k in data for k in ("center_coordinates", "centers", "center", "centre", "points")):
+            return None
+    except ParseError:
+        pass
+    if forms and parse_native(answer, forms, parse_frame("pixel")):
+        return None
+    for form, own in SELF_IDENTIFYING.items():
+        if form not in forms and parse_native(answer, (form,), parse_frame(own)):
+            return own
+    for form in ("qwen", "lists"):
+        if form in forms or _own_json_attempt(answer):
+            continue
+        native = parse_native(answer, (form,), parse_frame("normalized"))
+        if native and _all_fractions(native):
+            return "normalized"
+    return None
+
 
 def parse_proposal(
     answer: str | dict[str, Any],
@@ -181,15 +307,16 @@ def parse_proposal(
     layout = layout or GridLayout(h, w, 0, 0, h, w, step=0)
     try:
         data = extract_json(answer)
-        if forms and not any(
-            k in data for k in ("center_coordinates", "centers", "center", "centre")
-        ):
-            raise ParseError("the answer has no 'center_coordinates' field")
+        if not any(k in data for k in ("center_coordinates", "centers", "center", "centre")):
+            _field(data, "center_coordinates")  # raises, naming the keys it has
     except ParseError as exc:
-        native = parse_native(answer, forms, frame) if forms and isinstance(answer, str) else None
-        if not native:
-            raise exc
-        return _native_ellipses(native, (h, w), frame, layout)
+        found = read_native(answer, forms, frame)
+        if found is None:
+            ambiguous = _ambiguous_native(answer, forms)
+            if ambiguous is not None:
+                raise ambiguous from exc
+            raise
+        return _native_ellipses(found[0], (h, w), found[1], layout)
     centres = _pairs(_field(data, "center_coordinates", ("centers", "center", "centre")), "center")
     centres = [frame.order(x, y) for x, y in centres]
     axes = _pairs(_field(data, "semi_axes_lengths", ("semi_axes", "axes")), "semi_axes_lengths")
@@ -355,9 +482,13 @@ def parse_points(
         pts = _pairs(_field(data, "points", ("point",)), "points")
         pts = [frame.order(x, y) for x, y in pts]
     except ParseError as exc:
-        native = parse_native(answer, forms, frame) if forms and isinstance(answer, str) else None
-        if not native:
-            raise exc
+        found = read_native(answer, forms, frame)
+        if found is None:
+            ambiguous = _ambiguous_native(answer, forms)
+            if ambiguous is not None:
+                raise ambiguous from exc
+            raise
+        native, frame = found
         pts = list(native.points) + [
             ((x1 + x2) / 2.0, (y1 + y2) / 2.0) for x1, y1, x2, y2 in native.boxes
         ]
