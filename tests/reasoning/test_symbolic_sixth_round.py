@@ -156,3 +156,40 @@ def test_the_edge_nearest_an_object_lies_on_that_edge():
     ys, xs = np.nonzero(score_field(g) >= 0.5)
     assert ys.mean() > ball.centroid[1] + 20  # below the ball, toward the bottom edge
     assert abs(xs.mean() - ball.centroid[0]) < 60
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        # a generated moved-object instruction the "past X going right" rule once broke
+        "Place the purple cylinder along the direction from the yellow lego brick to the round "
+        "peg furthest to the left, just past the round peg furthest to the left.",
+        "next to the plate on the side closest to the ball",
+        "put it below the ball on the far left",
+        "put it in the top right-hand corner of the table",
+    ],
+)
+def test_rules_leave_these_as_they_were(text):
+    from c2fspace.reasoning.symbolic.lexicon import _fold
+    from c2fspace.reasoning.symbolic.paraphrases import REWRITES
+
+    folded = _fold(text).lower()
+    new_rules = [r for r in REWRITES if r.example in SIXTH_ROUND_EXAMPLES]
+    for rule in new_rules:
+        assert rule.apply(folded) == folded, rule.example
+
+
+SIXTH_ROUND_EXAMPLES = {
+    "level with the bowl, on its right",
+    "at the same height as the bowl but further left",
+    "in line with the cylinder, above it",
+    "in line with the bowl and the domino",
+    "put it level with the bowl",
+    "just past the plate going right",
+    "on the side of the bowl facing the mug",
+    "put it on the mug's side of the bowl",
+    "midway along the line from the plate to the ball",
+    "position the duck at the bottom right, close to the plate",
+    "put the domino at the edge of the table nearest the ball",
+    "put the domino near the edge of the table",
+}

@@ -277,7 +277,7 @@ REWRITES: tuple[Rewrite, ...] = (
     # "just past the plate going right": to the right of the plate
     _rule(
         r"\b(?:just |a bit |a little |slightly )?(?:past|beyond) " + NP + r",? (?:going|heading|"
-        r"moving|travelling|traveling|toward|towards|to|on|in the direction of) (?:the )?"
+        r"moving|travelling|traveling|toward|towards|in the direction of) (?:the )?"
         r"(left|right|up|down|top|bottom|upward|downward)s?\b(?! of\b)(?: side| direction)?",
         _side_of,
         "just past the plate going right",
