@@ -105,6 +105,20 @@ SCENE_7002 = [
     ("put it in the middle of the green bowl", "inside:1"),
 ]
 
+# scene 7001: box #1, soccer balls #2 (by the box) #3 (top left) #4 (left), domino #5,
+# duck #6, plate #7; scene 7003: box #1, cylinder #2 (in the box), soccer ball #3, plate #4
+SCENE_7001 = [
+    ("put the duck in line with the two left balls, further down", "below:3+4"),
+    ("move the duck to the empty corner at the bottom right", "inside:T.below ; inside:T.right"),
+    ("put the duck just outside the box on the side facing the plate", "outside:1 ; near:7"),
+    ("put the duck next to the box on the side closest to the plate", "near:1 ; near:7"),
+]
+SCENE_7003 = [
+    ("put the ball left of the box, about the same height", "left:1"),
+    ("put the plate halfway along the top edge", "inside:T.above"),
+    ("put the plate so that it lines up with the ball, below it", "below:3"),
+]
+
 # short forms and telegraphic instructions (scene 7000)
 TELEGRAPHIC = [
     ("tray, left side", "left:1"),
@@ -127,6 +141,8 @@ ALL = (
     + [("7000", t, e) for t, e in SCENE_7000]
     + [("7002", t, e) for t, e in SCENE_7002]
     + [("7000", t, e) for t, e in TELEGRAPHIC]
+    + [("7001", t, e) for t, e in SCENE_7001]
+    + [("7003", t, e) for t, e in SCENE_7003]
 )
 
 

@@ -47,9 +47,10 @@ _SIDE_OF = {
 }  # fmt: skip
 #: "level with", "in line with", "lined up with": the same row (or column) as an object
 _ALIGNED = (
+    r"(?:so (?:that )?it (?:is |lines up |sits )?)?"
     r"(?:(?:roughly|about|approximately|exactly|directly|right|more or less|perfectly) )?"
-    r"(?:level|in line|in a line|aligned|lined up|even|flush|in the same row|in the same line)"
-    r" with "
+    r"(?:level|in line|in a line|aligned|lined up|lines up|line up|even|flush|in the same row|"
+    r"in the same line) with "
 )
 #: "at the same height as", "on the same row as"
 _SAME = (
@@ -248,9 +249,11 @@ REWRITES: tuple[Rewrite, ...] = (
         "level with the bowl, on its right",
     ),
     _rule(
-        r"\b(?:" + _ALIGNED + "|" + _SAME + ")" + NP + r",? (?:(?:and|but|just|directly|right|"
-        r"only|slightly|somewhat|a bit|a little|a little bit|further|farther|more|over) )*"
-        r"(?:(?:to|on|over to) the )?(left|right|higher|lower|up|down|above|below)\b"
+        r"\b(?:" + _ALIGNED + "|" + _SAME + ")" + NP + r"(?:,|(?= (?:and|but|just|directly|"
+        r"right|only|slightly|somewhat|a bit|a little|further|farther|more|over|to|on) )) "
+        r"(?:(?:and|but|just|directly|right|only|slightly|somewhat|a bit|a little|a little bit|"
+        r"further|farther|more|over) )*(?:(?:to|on|over to) the )?(left|right|higher|lower|up|down"
+        r"|above|below)\b"
         r"(?! of (?!it\b|that\b|them\b))(?: (?:of|than) (?:it|that|them))?",
         _side_of,
         "at the same height as the bowl but further left",
@@ -331,6 +334,43 @@ REWRITES: tuple[Rewrite, ...] = (
         r"screen)\b",
         r"\1 of the table",
         "at the center of the image",
+    ),
+    # "the empty corner at the bottom right": the bottom right corner
+    _rule(
+        r"\bthe (?:(?:empty|free|open|vacant|clear|unused) )?corner (?:at|in|on|of) the "
+        r"(top|bottom|upper|lower) (left|right)\b(?: corner)?",
+        r"the \1 \2 corner",
+        "move the duck to the empty corner at the bottom right",
+    ),
+    # ", about the same height" after a direction: level with its object, which "left of"
+    # already is
+    _rule(
+        r",? (?:at )?(?:(?:about|roughly|approximately|more or less) )?(?:at )?(?:the )?same (?:height"
+        r"|level|row)(?: as (?:it|that|them))?(?=\s*(?:$|[.;!?]))",
+        "",
+        "put the ball left of the box, about the same height",
+    ),
+    # "halfway along the top edge": the top edge of the table
+    _rule(
+        r"\b(?:halfway|midway|in the middle|at the middle|in the centre|in the center) (?:along|of)"
+        r" the (top|bottom|left|right|upper|lower|far|near|front|back) (edge|side|border)"
+        r"(?! of (?!the (?:table|tabletop|desk)\b))(?: of the (?:table|tabletop|desk))?",
+        r"at the \1 \2 of the table",
+        "put the plate halfway along the top edge",
+    ),
+    # "on the side facing the plate": the side closest to it
+    _rule(
+        r"\bon the side (?:that is |which is )?(?:facing|that faces|which faces|toward|towards|"
+        r"turned to|turned toward|turned towards) (?=(?:the|a) )",
+        "on the side closest to ",
+        "just outside the box on the side facing the plate",
+    ),
+    # "outside the box on the side closest to the plate": which side of the box, not
+    # which box (a clause of its own)
+    _rule(
+        r"(?<=[a-z]) on the side (?=(?:that is |which is )?(?:closest|nearest|nearer|closer)\b)",
+        ", on the side ",
+        "just outside the box on the side closest to the plate",
     ),
     # "at the bottom right": that corner of the table ("the bottom right of the tray" kept)
     _rule(
