@@ -119,6 +119,20 @@ SCENE_7003 = [
     ("put the plate so that it lines up with the ball, below it", "below:3"),
 ]
 
+# negations, hedges and questions (scene 7000)
+HEDGED = [
+    ("put the duck next to the plate but not between the plate and the domino", "near:10"),
+    ("put the duck anywhere but the tray", "outside:1"),
+    ("avoid the tray and put the duck near the plate", "near:10"),
+    ("put the duck left of the plate rather than right of it", "left:10"),
+    ("put the duck on the right of the plate instead of the left", "right:10"),
+    ("place the duck where it won't be in the way of the tray", "far:*"),
+    ("could you find a spot for the duck close to the plate?", "near:10"),
+    ("any chance you could put the duck by the plate?", "near:10"),
+    ("is it possible to put the duck above the plate?", "above:10"),
+    ("what about putting the duck next to the domino?", "near:5"),
+]
+
 # short forms and telegraphic instructions (scene 7000)
 TELEGRAPHIC = [
     ("tray, left side", "left:1"),
@@ -141,6 +155,7 @@ ALL = (
     + [("7000", t, e) for t, e in SCENE_7000]
     + [("7002", t, e) for t, e in SCENE_7002]
     + [("7000", t, e) for t, e in TELEGRAPHIC]
+    + [("7000", t, e) for t, e in HEDGED]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("7003", t, e) for t, e in SCENE_7003]
 )

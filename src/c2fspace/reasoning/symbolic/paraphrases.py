@@ -457,6 +457,54 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\1 \2",
         "grab the duck and drop it off right next to the plate",
     ),
+    # "find a spot for the duck close to the plate": put the duck there
+    _rule(
+        r"\b(?:find|pick|choose|get) (?:a |some |the )?(?:good |nice |free )?(?:spot|place|space|"
+        r"room|position|location) for ",
+        "put ",
+        "could you find a spot for the duck close to the plate?",
+    ),
+    # "anywhere but the tray": off it
+    _rule(
+        r"\b(?:anywhere|somewhere|any place|anyplace|wherever) (?:but|except|other than|apart from"
+        r"|besides|not) (?:on |in |inside |into |onto )?(?=(?:the|a) )",
+        "outside ",
+        "put the duck anywhere but the tray",
+    ),
+    # "avoid the tray and put the duck ...": every placement keeps off the objects
+    _rule(
+        r"^\W*(?:avoid|stay away from|keep away from|keep clear of|steer clear of|mind) "
+        + NP
+        + r" ?(?:,|and|then|, and|and then) ",
+        "",
+        "avoid the tray and put the duck near the plate",
+    ),
+    # "left of the plate rather than right of it", "... instead of the left": the side
+    # asked for already says it
+    _rule(
+        r",? (?:rather than|instead of|and not|but not) (?:to the |on the |at the |in the |the )?"
+        r"(?:left|"
+        r"right|above|below|top|bottom|under|over|behind|in front)(?: hand)?(?: side)?(?: of"
+        r" (?:it|them|that|(?:the|a) (?:[a-z]+ ){0,3}?[a-z]+))?(?=\s*(?:$|[,.;!?]))",
+        "",
+        "put the duck left of the plate rather than right of it",
+    ),
+    # "but not between the plate and the domino": outside the gap (dropped: the other
+    # clauses' regions seldom reach into it)
+    _rule(
+        r",? (?:but |and )?not (?:in )?between " + NP + r" and " + NP_END,
+        "",
+        "next to the plate but not between the plate and the domino",
+    ),
+    # "where it won't be in the way (of the tray)": out of the way
+    _rule(
+        r"\b(?:where|so that|so) it(?:'s| is)? (?:won'?t|won t|will not|wouldn'?t|wouldn t|would "
+        r"not|doesn'?t|doesn t|does not|isn'?t|isn t|is not|not) (?:be )?(?:in the way|get in the way|block anything|obstruct anything)(?: of "
+        + NP
+        + r")?",
+        "out of the way",
+        "place the duck where it won't be in the way of the tray",
+    ),
     # "off to the left of": to the left of
     _rule(r"\boff (?=to the )", "", "off to the left of everything"),
     # ", leaving a small gap": how the object is placed, not where
