@@ -131,6 +131,9 @@ HEDGED = [
     ("any chance you could put the duck by the plate?", "near:10"),
     ("is it possible to put the duck above the plate?", "above:10"),
     ("what about putting the duck next to the domino?", "near:5"),
+    # "piece" as a word for any object: the wooden (brown) one is the jenga block
+    ("put the duck next to the wooden piece", "near:7"),
+    ("put the duck near the purple piece", "near:2"),
 ]
 
 # short forms and telegraphic instructions (scene 7000)
