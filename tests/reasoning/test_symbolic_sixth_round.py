@@ -119,6 +119,16 @@ SCENE_7003 = [
     ("put the plate so that it lines up with the ball, below it", "below:3"),
 ]
 
+# scene 0010: tray #1, blocks #2 blue #3 red (in the tray), dominoes #4 #5, red cylinder
+# #6, green lego brick #7, duck #8, yellow mug #9
+SCENE_0010 = [
+    ("put the mug between the duck and whichever domino is nearer to it", "between:5,8"),
+    ("put the mug between the duck and the domino closest to it", "between:5,8"),
+    ("put the mug right of the duck's neighbour", "right:5"),
+    ("put the mug next to the yellow object other than the mug", "near:8"),
+    ("put the mug below the cylinder, which is red", "below:6"),
+]
+
 # negations, hedges and questions (scene 7000)
 HEDGED = [
     ("put the duck next to the plate but not between the plate and the domino", "near:10"),
@@ -159,6 +169,7 @@ ALL = (
     + [("7002", t, e) for t, e in SCENE_7002]
     + [("7000", t, e) for t, e in TELEGRAPHIC]
     + [("7000", t, e) for t, e in HEDGED]
+    + [("0010", t, e) for t, e in SCENE_0010]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("7003", t, e) for t, e in SCENE_7003]
 )

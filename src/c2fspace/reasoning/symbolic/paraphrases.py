@@ -20,6 +20,11 @@ __all__ = ["Rewrite", "REWRITES", "rewrite"]
 
 #: a noun phrase: a determiner and one to four words ("the pink bowl")
 NP = r"((?:the|a) (?:[a-z]+ ){0,3}?[a-z]+)"
+#: a noun phrase of adjectives and nouns only ("the pink bowl", not "the mug between the duck")
+NP_WORDS = (
+    r"((?:the|a) (?:(?!(?:the|a|an|and|or|between|of|to|from|with|in|on|at|by|near|next)\b)"
+    r"[a-z]+ ){0,3}?[a-z]+)"
+)
 #: a noun phrase that ends the part a rule rewrites: as long as it can be, up to the end,
 #: a punctuation mark or a word that starts another part ("the blue cube and ...")
 NP_END = (
@@ -132,6 +137,21 @@ def _abbreviation_rule() -> Rewrite:
         lambda m: table[m.group(0)],
         "put the duck abv the plate pls",
     )
+
+
+def _appositive_colour(m: re.Match[str]) -> str:
+    """ "the cylinder, which is red" -> "the cylinder red" (read as "the cylinder coloured
+    red"); left alone when the word is no colour."""
+    return " " + m.group(1) if _colour_list(m.group(1)) else m.group(0)
+
+
+def _other_than(m: re.Match[str]) -> str:
+    """ "put the mug next to the yellow object other than the mug": the object to move is
+    never one of the objects a reference names, so the exclusion is dropped when it names
+    a noun said before it; otherwise kept (and it does not parse: said so)."""
+    head = m.group(1).split()[-1]
+    before = m.string[: m.start()]
+    return "" if re.search(r"\b" + re.escape(head) + r"\b", before) else m.group(0)
 
 
 def _side_of(m: re.Match[str]) -> str:
@@ -456,6 +476,39 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\b(?! (?:the|a|of)\b)",
         r"\1 \2",
         "grab the duck and drop it off right next to the plate",
+    ),
+    # "between the duck and whichever domino is nearer to it": the domino nearest the duck
+    _rule(
+        r"\b"
+        + NP_WORDS
+        + r" and (?:whichever|the) ((?:[a-z]+ ){0,2}?[a-z]+) (?:(?:that |which )?(?:is|are|"
+        r"s) )?(nearer|closer|nearest|closest|farther|further|farthest|furthest) (?:to |from )?"
+        r"(?:it|them)\b",
+        lambda m: (
+            f"{m.group(1)} and the {m.group(2)} "
+            + ("nearest to" if m.group(3)[0] in "nc" else "farthest from")
+            + f" {m.group(1)}"
+        ),
+        "between the duck and whichever domino is nearer to it",
+    ),
+    # "the duck's neighbour": the object nearest to the duck
+    _rule(
+        r"\b" + NP + r"'s (?:nearest |closest |next )?(?:neighbou?r|neighbou?ring object)\b",
+        r"the object nearest to \1",
+        "right of the duck's neighbour",
+    ),
+    # "the yellow object other than the mug" when the mug is the object being moved
+    _rule(
+        r"(?<=[a-z]) (?:other than|besides|apart from|except for|except|but not) ((?:the|a|an) "
+        r"(?:[a-z]+ ){0,2}?[a-z]+)(?=\s*(?:$|[,.;!?]))",
+        _other_than,
+        "put the mug next to the yellow object other than the mug",
+    ),
+    # "the cylinder, which is red": the red cylinder
+    _rule(
+        r" ?, (?:which|that) (?:is|are) ([a-z]+(?: (?:or|and) [a-z]+)?)(?=\s*(?:$|[,.;!?]))",
+        _appositive_colour,
+        "put the mug below the cylinder, which is red",
     ),
     # "find a spot for the duck close to the plate": put the duck there
     _rule(
