@@ -238,3 +238,13 @@ SIXTH_ROUND_EXAMPLES = {
     "put the domino at the edge of the table nearest the ball",
     "put the domino near the edge of the table",
 }
+
+
+def test_a_long_run_of_fillers_still_reads():
+    # the parser remembers where no clause can start, so each filler is tried once
+    # (before, 300 "please" took 8 s: every position was scanned again to the end)
+    text = "put the duck left of the tray" + " please" * 300
+    assert program(text, "7000") == canonical("left:1")
+    assert program("put the duck" + " please" * 300 + " left of the tray", "7000") == (
+        canonical("left:1")
+    )

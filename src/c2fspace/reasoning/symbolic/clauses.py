@@ -52,6 +52,14 @@ class ClauseParser(Cursor):
 
     def clause(self, target: Reference | None) -> Clause | None:
         begin = start = self.i
+        # positions from which no clause can start in this state (the filler scan below
+        # already tried them): the parser retries after each filler word, so without
+        # this a long run of fillers ("please please ...") costs quadratic time
+        dead: set[tuple[int, int, int]] = self.__dict__.setdefault("_no_clause", set())
+        state = (len(getattr(self, "clauses", ())), id(target))
+        if (begin, *state) in dead:
+            return None
+        visited = [begin]
         while True:
             ring = self.ring_clause(start)
             if ring is not None:
@@ -149,10 +157,12 @@ class ClauseParser(Cursor):
                 self.saw_conj = True
             if self.take(FILLERS) is None or self.end():
                 self.i = begin
+                dead.update((v, *state) for v in visited)
                 return None
             if self.i == save:
                 return None
             start = self.i  # the segment's words start after the filler
+            visited.append(start)
 
     def inverse_clause(self, start: int) -> Clause | None:
         """ "so that the bowl is to its left", "with the bowl on its right", "where the
