@@ -250,6 +250,24 @@ def _ambiguous_native(answer: str | dict[str, Any], forms: tuple[str, ...]) -> P
     return None
 
 
+def _native_or_raise(
+    answer: str | dict[str, Any],
+    forms: tuple[str, ...],
+    frame: CoordinateFrame,
+    exc: ParseError,
+) -> tuple[NativeAnswer, CoordinateFrame]:
+    """:func:`read_native`'s boxes and frame, else raise: the form that does not say its
+    frame when the answer is in one (:func:`_ambiguous_native`), else ``exc`` (our JSON's
+    own problem)."""
+    found = read_native(answer, forms, frame)
+    if found is not None:
+        return found
+    ambiguous = _ambiguous_native(answer, forms)
+    if ambiguous is not None:
+        raise ambiguous from exc
+    raise exc
+
+
 def _own_json_attempt(text: str) -> bool:
     """``text`` names our answer's fields (a truncated or malformed answer of ours, whose
     number lists are not a family's boxes)."""
@@ -310,13 +328,8 @@ def parse_proposal(
         if not any(k in data for k in ("center_coordinates", "centers", "center", "centre")):
             _field(data, "center_coordinates")  # raises, naming the keys it has
     except ParseError as exc:
-        found = read_native(answer, forms, frame)
-        if found is None:
-            ambiguous = _ambiguous_native(answer, forms)
-            if ambiguous is not None:
-                raise ambiguous from exc
-            raise
-        return _native_ellipses(found[0], (h, w), found[1], layout)
+        native, native_frame = _native_or_raise(answer, forms, frame, exc)
+        return _native_ellipses(native, (h, w), native_frame, layout)
     centres = _pairs(_field(data, "center_coordinates", ("centers", "center", "centre")), "center")
     centres = [frame.order(x, y) for x, y in centres]
     axes = _pairs(_field(data, "semi_axes_lengths", ("semi_axes", "axes")), "semi_axes_lengths")
@@ -482,13 +495,7 @@ def parse_points(
         pts = _pairs(_field(data, "points", ("point",)), "points")
         pts = [frame.order(x, y) for x, y in pts]
     except ParseError as exc:
-        found = read_native(answer, forms, frame)
-        if found is None:
-            ambiguous = _ambiguous_native(answer, forms)
-            if ambiguous is not None:
-                raise ambiguous from exc
-            raise
-        native, frame = found
+        native, frame = _native_or_raise(answer, forms, frame, exc)
         pts = list(native.points) + [
             ((x1 + x2) / 2.0, (y1 + y2) / 2.0) for x1, y1, x2, y2 in native.boxes
         ]
