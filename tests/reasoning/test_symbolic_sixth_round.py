@@ -129,6 +129,14 @@ SCENE_0010 = [
     ("put the mug below the cylinder, which is red", "below:6"),
 ]
 
+# scene 0004: red bowl #1 (with ball #2), soccer balls #3 #4, yellow blocks #5 #6,
+# domino #7, pink lego brick #8
+SCENE_0004 = [
+    ("the lego: bottom right corner", "inside:T.below ; inside:T.right"),
+    ("shift the lego over to the far left side of the table", "inside:T.left"),
+    ("put the lego near the bottom edge, under the domino", "below:7 ; inside:T.below"),
+]
+
 # negations, hedges and questions (scene 7000)
 HEDGED = [
     ("put the duck next to the plate but not between the plate and the domino", "near:10"),
@@ -170,6 +178,7 @@ ALL = (
     + [("7000", t, e) for t, e in TELEGRAPHIC]
     + [("7000", t, e) for t, e in HEDGED]
     + [("0010", t, e) for t, e in SCENE_0010]
+    + [("0004", t, e) for t, e in SCENE_0004]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("7003", t, e) for t, e in SCENE_7003]
 )

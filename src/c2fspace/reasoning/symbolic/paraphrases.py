@@ -181,6 +181,13 @@ REWRITES: tuple[Rewrite, ...] = (
         r"put \1 ",
         "the duck, next to the plate",
     ),
+    # "the lego: bottom right corner": the object to move, then a part of the table
+    _rule(
+        r"^\W*" + NP + r" ?[,:] +(?:the )?(?=(?:top|bottom|upper|lower|left|right|middle|centre|"
+        r"center|far|near) )",
+        r"put \1 at the ",
+        "the lego: bottom right corner",
+    ),
     # "tray, left side": the left side of the tray
     _rule(
         r"^\W*(?:the )?((?:[a-z]+ ){0,2}?[a-z]+) ?[,:] +(?:on |at |to )?(?:the |its )?(left|right|"
@@ -557,6 +564,20 @@ REWRITES: tuple[Rewrite, ...] = (
         + r")?",
         "out of the way",
         "place the duck where it won't be in the way of the tray",
+    ),
+    # "the far left side of the table": its left side
+    _rule(
+        r"\bthe far (left|right)((?: hand)? (?:side|end|edge|part|half)) of the (table|"
+        r"tabletop|desk|image|picture|photo)\b",
+        r"the \1\2 of the \3",
+        "shift the lego over to the far left side of the table",
+    ),
+    # "near the bottom edge": of the table (an object's edge says whose)
+    _rule(
+        r"\b(near|at|along|by|on|to|toward|towards|close to|against) the (top|bottom|left|right|"
+        r"far|near|front|back|upper|lower) (edge|border)\b(?! of\b)",
+        r"\1 the \2 \3 of the table",
+        "put the lego near the bottom edge, under the domino",
     ),
     # "off to the left of": to the left of
     _rule(r"\boff (?=to the )", "", "off to the left of everything"),
