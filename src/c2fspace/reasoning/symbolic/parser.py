@@ -229,6 +229,21 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     target.text,
                 )
                 clauses.append(Clause(side, (TABLE,), None, " ".join(words[-3:])))
+        if not clauses:
+            raise self.fail(clauses, target, "no spatial relation found")
+        notes: list[str] = []
+        if len(clauses) > 1 and any(_on_table(c) for c in clauses):
+            # "put the cup on the table next to the laptop": the table is where it all is
+            keep = [not _on_table(c) for c in clauses]
+            clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
+            conj_before = [b for b, k in zip(conj_before, keep, strict=True) if k]
+        outside = {a for c in clauses if c.relation == "outside" for a in c.anchors}
+        if outside and any(c.relation == "near" and set(c.anchors) <= outside for c in clauses):
+            # "next to the bowl, not inside it": the ring just outside is already near it
+            keep = [not (c.relation == "near" and set(c.anchors) <= outside) for c in clauses]
+            clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
+            conj_before = [b for b, k in zip(conj_before, keep, strict=True) if k]
+            notes.append("near X and outside X read as the ring just outside X")
         destination: tuple[Reference | None, list[Clause]] | None = None
         if clauses and target is not None and target.selectors:
             # "position the duck at the bottom right, close to the plate": the position
@@ -250,21 +265,6 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     text=target.text[: -len(phrase)].rstrip(),
                 )
                 destination = (plain, [Clause(side, (TABLE,), None, phrase), *clauses])
-        if not clauses:
-            raise self.fail(clauses, target, "no spatial relation found")
-        notes: list[str] = []
-        if len(clauses) > 1 and any(_on_table(c) for c in clauses):
-            # "put the cup on the table next to the laptop": the table is where it all is
-            keep = [not _on_table(c) for c in clauses]
-            clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
-            conj_before = [b for b, k in zip(conj_before, keep, strict=True) if k]
-        outside = {a for c in clauses if c.relation == "outside" for a in c.anchors}
-        if outside and any(c.relation == "near" and set(c.anchors) <= outside for c in clauses):
-            # "next to the bowl, not inside it": the ring just outside is already near it
-            keep = [not (c.relation == "near" and set(c.anchors) <= outside) for c in clauses]
-            clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
-            conj_before = [b for b, k in zip(conj_before, keep, strict=True) if k]
-            notes.append("near X and outside X read as the ring just outside X")
         # "move the mug in the tray to the left of the plate": a clause right after the
         # target and followed, without "and", by another clause qualifies the target.
         if (
