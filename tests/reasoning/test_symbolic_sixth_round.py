@@ -137,6 +137,14 @@ SCENE_0004 = [
     ("put the lego near the bottom edge, under the domino", "below:7 ; inside:T.below"),
 ]
 
+# a side after a clause beside one object is that object's side (scene 7000)
+SIDES_AFTER = [
+    ("put it in front of the tray, on the left side", "below:1 ; left:1"),
+    ("put the duck next to the plate, on the left side", "near:10 ; left:10"),
+    ("put the duck in the tray, on the left side", "inside:1 ; inside:T.left"),  # the table's
+    ("put the duck on the left side", "inside:T.left"),
+]
+
 # negations, hedges and questions (scene 7000)
 HEDGED = [
     ("put the duck next to the plate but not between the plate and the domino", "near:10"),
@@ -179,6 +187,7 @@ ALL = (
     + [("7000", t, e) for t, e in HEDGED]
     + [("0010", t, e) for t, e in SCENE_0010]
     + [("0004", t, e) for t, e in SCENE_0004]
+    + [("7000", t, e) for t, e in SIDES_AFTER]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("7003", t, e) for t, e in SCENE_7003]
 )

@@ -148,9 +148,23 @@ class ClauseParser(Cursor):
                 return Clause("far", (everything,), None, self.span(start))
             pos = self.match(POSITION_PHRASES)
             if pos is not None and self.peek(pos[1]) not in POS_BLOCKERS:
-                # "put it on the left": the left part of the table
+                # "put it on the left": the left part of the table; after a clause beside
+                # one object ("in front of the tray, on the left side") that object's side
                 self.i += pos[1]
-                return Clause(TABLE_SIDE[str(pos[0])], (TABLE,), None, self.span(start))
+                side = TABLE_SIDE[str(pos[0])]
+                last = self.clauses[-1] if self.clauses else None
+                if (
+                    last is not None
+                    and side in INVERSE
+                    and side != "near"
+                    and last.relation in ("left", "right", "above", "below", "near")
+                    and len(last.anchors) == 1
+                    and last.anchors[0].noun != "table"
+                    and last.relation != side
+                    and INVERSE.get(last.relation) != side
+                ):
+                    return Clause(side, last.anchors, None, self.span(start))
+                return Clause(side, (TABLE,), None, self.span(start))
             # a filler word ("somewhere", "the area") before the relation
             save = self.i
             if self.match(CONJ) is not None:
