@@ -37,10 +37,16 @@ def test_vlm_check_names_the_profile(model, family, profile, capsys):
 
 
 def test_vlm_check_behind_an_alias_says_which_profile_to_pass(capsys):
+    # Qwen's bbox_2d does not say its frame: behind an alias it cannot be read
+    with FakeOpenAI(responder=family_responder("qwen", MARK)) as server:
+        rc = main(["vlm", "check", "--base-url", server.base_url, "--model", "team-model"])
+    out = capsys.readouterr().out
+    assert rc == 1 and "could not be read in this frame" in out and "--profile qwen2.5-vl" in out
+    # Gemini's box_2d names its family: read in Gemini's frame, and the profile still named
     with FakeOpenAI(responder=family_responder("gemini", MARK)) as server:
         rc = main(["vlm", "check", "--base-url", server.base_url, "--model", "team-model"])
     out = capsys.readouterr().out
-    assert rc == 1 and "could not be read in this frame" in out and "--profile gemini" in out
+    assert rc == 0 and "lands on the mark" in out and "--profile gemini" in out
     with FakeOpenAI(responder=family_responder("gemini", MARK)) as server:
         rc = main(
             [
