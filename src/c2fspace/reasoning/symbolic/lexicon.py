@@ -12,6 +12,7 @@ from __future__ import annotations
 import re
 import unicodedata
 from collections.abc import Iterable
+from functools import lru_cache
 
 from c2fspace.core.vocabulary import RELATIONS as _SHARED_RELATIONS
 from c2fspace.reasoning.symbolic.words import phrase_table_of, word_groups, word_map, word_set
@@ -78,10 +79,17 @@ def tokenize(text: str) -> list[str]:
     "left-most" → "leftmost", "southwest" → "south west", "2x" → "2 times",
     "at the bowl's 3 o'clock" → "at the bowl's right", ...).
     """
+    return list(_tokens(text))
+
+
+@lru_cache(maxsize=8192)
+def _tokens(text: str) -> tuple[str, ...]:
+    """:func:`tokenize`, cached: the ~100 paraphrase rules cost about 0.15 ms a text, and
+    the same labels and table words are tokenised again for every reference and scene."""
     from c2fspace.reasoning.symbolic.paraphrases import rewrite
 
     t = rewrite(_fold(text).lower())
-    return re.findall(r"\d+(?:\.\d+)?|[a-z]+|,", t)
+    return tuple(re.findall(r"\d+(?:\.\d+)?|[a-z]+|,", t))
 
 
 def phrase_table(entries: Iterable[tuple[str, object]]) -> dict[tuple[str, ...], object]:
