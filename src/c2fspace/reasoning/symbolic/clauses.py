@@ -45,6 +45,8 @@ EDGE_WORDS = frozenset({"corner", "edge", "rim", "border", "perimeter", "side"})
 
 #: the relation of the moved object to X when X has that relation to the moved object
 INVERSE = {"left": "right", "right": "left", "above": "below", "below": "above", "near": "near"}
+#: the four directions
+DIRECTIONS = ("left", "right", "above", "below")
 
 
 class ClauseParser(Cursor):
@@ -55,9 +57,8 @@ class ClauseParser(Cursor):
         # positions from which no clause can start in this state (the filler scan below
         # already tried them): the parser retries after each filler word, so without
         # this a long run of fillers ("please please ...") costs quadratic time
-        dead: set[tuple[int, int, int]] = self.__dict__.setdefault("_no_clause", set())
-        state = (len(getattr(self, "clauses", ())), id(target))
-        if (begin, *state) in dead:
+        state = (len(self.clauses), id(target))
+        if (begin, *state) in self.no_clause:
             return None
         visited = [begin]
         while True:
@@ -155,13 +156,11 @@ class ClauseParser(Cursor):
                 last = self.clauses[-1] if self.clauses else None
                 if (
                     last is not None
-                    and side in INVERSE
-                    and side != "near"
-                    and last.relation in ("left", "right", "above", "below", "near")
+                    and side in DIRECTIONS
+                    and last.relation in ("near", *DIRECTIONS)
+                    and side not in (last.relation, INVERSE[last.relation])
                     and len(last.anchors) == 1
                     and last.anchors[0].noun != "table"
-                    and last.relation != side
-                    and INVERSE.get(last.relation) != side
                 ):
                     return Clause(side, last.anchors, None, self.span(start))
                 return Clause(side, (TABLE,), None, self.span(start))
@@ -171,7 +170,7 @@ class ClauseParser(Cursor):
                 self.saw_conj = True
             if self.take(FILLERS) is None or self.end():
                 self.i = begin
-                dead.update((v, *state) for v in visited)
+                self.no_clause.update((v, *state) for v in visited)
                 return None
             if self.i == save:
                 return None

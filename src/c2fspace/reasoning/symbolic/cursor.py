@@ -183,6 +183,9 @@ class Cursor:
         self.topic: Reference | None = None
         #: "the distance between A and B from C": C, of the last distance read
         self.measured_from: Reference | None = None
+        #: (position, clauses read, id of the object to move) from which no clause can
+        #: start (ClauseParser.clause's filler scan already tried them)
+        self.no_clause: set[tuple[int, int, int]] = set()
 
     def end(self) -> bool:
         return self.i >= len(self.t)
