@@ -50,6 +50,11 @@ _SIDE_OF = {
     "up": "above", "down": "below", "upper": "above", "lower": "below", "higher": "above",
     "above": "above", "below": "below", "upward": "above", "downward": "below",
 }  # fmt: skip
+#: the half of the table a direction from its middle names ("below the middle": the bottom)
+_HALF_OF = {
+    "below": "bottom", "under": "bottom", "beneath": "bottom", "underneath": "bottom",
+    "above": "top", "over": "top", "left": "left", "right": "right",
+}  # fmt: skip
 #: "level with", "in line with", "lined up with": the same row (or column) as an object
 _ALIGNED = (
     r"(?:so (?:that )?it (?:is |lines up |sits )?)?"
@@ -342,19 +347,11 @@ REWRITES: tuple[Rewrite, ...] = (
         r"right of|to the left of|to the right of) the (?:middle|centre|center) (?:line )?of the "
         r"(?:table|tabletop|desk|image|picture|photo)\b",
         lambda m: (
-            "in the "
-            + {
-                "below": "bottom",
-                "under": "bottom",
-                "beneath": "bottom",
-                "underneath": "bottom",
-                "above": "top",
-                "over": "top",
-            }.get(m.group(1), "left" if "left" in m.group(1) else "right")
-            + " half of the table"
+            f"in the {_HALF_OF[m.group(1).removeprefix('to the ').removesuffix(' of')]}"
+            " half of the table"
         ),
         "put the lego brick below the middle of the table",
-    ),  # fmt: skip
+    ),
     # "the centre of the image": the middle of the table
     _rule(
         r"\b(centre|center|middle) of the (?:image|picture|photo|photograph|frame|view|scene|"
@@ -559,9 +556,8 @@ REWRITES: tuple[Rewrite, ...] = (
     # "where it won't be in the way (of the tray)": out of the way
     _rule(
         r"\b(?:where|so that|so) it(?:'s| is)? (?:won'?t|won t|will not|wouldn'?t|wouldn t|would "
-        r"not|doesn'?t|doesn t|does not|isn'?t|isn t|is not|not) (?:be )?(?:in the way|get in the way|block anything|obstruct anything)(?: of "
-        + NP
-        + r")?",
+        r"not|doesn'?t|doesn t|does not|isn'?t|isn t|is not|not) (?:be )?(?:in the way|get in "
+        r"the way|block anything|obstruct anything)(?: of " + NP + r")?",
         "out of the way",
         "place the duck where it won't be in the way of the tray",
     ),
