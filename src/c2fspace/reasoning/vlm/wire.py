@@ -206,16 +206,15 @@ def read_native(
             continue
         native = parse_native(answer, (form,), parse_frame(own))
         if native:
-            if form in _WARNED:
-                return native, parse_frame(own)
-            _WARNED.add(form)  # once per form and process: every answer would repeat it
-            log.warning(
-                "the model answered in %s's own form (%s); read it in that family's frame "
-                "%s (name the model's profile with --profile to say so)",
-                form,
-                native.form,
-                own,
-            )
+            if form not in _WARNED:  # once per form and process: every answer would repeat it
+                _WARNED.add(form)
+                log.warning(
+                    "the model answered in %s's own form (%s); read it in that family's frame "
+                    "%s (name the model's profile with --profile to say so)",
+                    form,
+                    native.form,
+                    own,
+                )
             return native, parse_frame(own)
     for form in ("qwen", "lists"):  # frames that differ within the family: only 0-1 is sure
         if form in forms or _own_json_attempt(answer):
@@ -287,21 +286,12 @@ def native_frame_read(answer: str | dict[str, Any], forms: tuple[str, ...]) -> s
     try:
         data = extract_json(answer)
         if any(k in data for k in ("center_coordinates", "centers", "center", "centre", "points")):
-            return None
+            return None  # our own answer: read as asked
     except ParseError:
         pass
-    if forms and parse_native(answer, forms, parse_frame("pixel")):
-        return None
-    for form, own in SELF_IDENTIFYING.items():
-        if form not in forms and parse_native(answer, (form,), parse_frame(own)):
-            return own
-    for form in ("qwen", "lists"):
-        if form in forms or _own_json_attempt(answer):
-            continue
-        native = parse_native(answer, (form,), parse_frame("normalized"))
-        if native and _all_fractions(native):
-            return "normalized"
-    return None
+    asked = parse_frame("pixel")
+    found = read_native(answer, forms, asked)
+    return None if found is None or found[1] is asked else found[1].name
 
 
 def parse_proposal(
