@@ -103,8 +103,21 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
 
     When the parser read a relation or a position as describing the object to move
     and the scene has only one object of its kind without it, the words say where it
-    goes instead (:attr:`Query.destination`)."""
+    goes instead (:attr:`Query.destination`); likewise the words after a reference
+    that name one object of its kind without them say where it goes
+    (:func:`anchor_reading`), unless the clauses it makes cannot hold together."""
     query = _destination_reading(query, scene)
+    split = anchor_reading(query, scene)
+    if split is not query:
+        g = _ground(split, scene)
+        from c2fspace.reasoning.symbolic.solver import clauses_meet  # the solver reads Grounding
+
+        if clauses_meet(g):
+            return g
+    return _ground(query, scene)
+
+
+def _ground(query: Query, scene: Scene) -> Grounding:
     moved = scene.moved  # identified by the Grounder (reasoning.moved_object)
     named = None
     if query.target is not None:
@@ -155,6 +168,97 @@ def _destination_reading(query: Query, scene: Scene) -> Query:
     except ObjectNotFoundError:
         return query
     return other if len(plain.objects) == 1 else query
+
+
+#: the sides a position after a reference names ("the plate on the left")
+_SIDES = {"left": "left", "right": "right", "top": "above", "bottom": "below"}
+_OPPOSITE = {"left": "right", "right": "left", "above": "below", "below": "above"}
+#: the words after a noun that say which side ("on the left", "towards the top")
+_SIDE_WORDS = {"left": "left", "right": "right", "top": "top", "bottom": "bottom",
+               "front": "bottom", "back": "top"}
+
+
+def anchor_reading(query: Query, scene: Scene) -> Query:
+    """``query`` with each reference whose trailing words cannot be there to tell
+    objects apart read as saying where the object goes.
+
+    - A position after a reference ("next to the plate on the left", "below the
+      plate towards the left") with one plate in the scene: the plate's side
+      (``near(plate) and left(plate)``), when that side is across the relation
+      (left/right of "below", any side of "near"); otherwise it still picks the plate.
+    - A relation after a container ("in the tray next to the red block") with one
+      tray: where in it (``inside(tray) and near(red block)``).
+    - A relation after a reference that no object satisfies ("in the bowl on top of
+      the ball" when no bowl is on the ball) with one object of its kind without it:
+      a second clause (``inside(bowl) and inside(ball)``).
+
+    Frames: none (references only); the scene is read for the objects' kinds.
+    """
+    clauses: list[Clause] = []
+    changed = False
+    for c in query.clauses:
+        extra = _split_anchor(c, scene) if len(c.anchors) == 1 and c.distance is None else None
+        if extra is None:
+            clauses.append(c)
+        else:
+            clauses.extend(extra)
+            changed = True
+    if not changed:
+        return query
+    return replace(query, clauses=tuple(clauses), destination=None)
+
+
+def _unique(ref: Reference, scene: Scene) -> bool:
+    try:
+        r = resolve_reference(ref, scene)
+    except ObjectNotFoundError:
+        return False
+    return len(r.objects) == 1 and not r.ambiguous and not r.table
+
+
+def _split_anchor(c: Clause, scene: Scene) -> list[Clause] | None:
+    """The two clauses one clause's reference says (see :func:`anchor_reading`), or None."""
+    ref = c.anchors[0]
+    if ref.plural or ref.count is not None or ref.noun == "table":
+        return None
+    if len(ref.selectors) == 1 and not ref.qualifiers:
+        sel = ref.selectors[0]
+        words = ref.text.split()
+        head = words.index(ref.word) if ref.word in words else -1
+        tail = words[head + 1 :] if head >= 0 else []
+        side = _SIDES.get(_SIDE_WORDS.get(tail[-1], "")) if tail else None
+        if (
+            side is None
+            or sel.anchor is not None
+            or sel.rank != 1
+            or _SIDES.get(sel.key) != side
+            or not (c.relation == "near" or c.relation in _OPPOSITE)
+            or side in (c.relation, _OPPOSITE.get(c.relation))
+        ):
+            return None
+        plain = replace(ref, selectors=(), text=" ".join(words[: head + 1]))
+        if not _unique(plain, scene):
+            return None
+        return [replace(c, anchors=(plain,)), Clause(side, (plain,), None, " ".join(tail))]
+    if len(ref.qualifiers) == 1 and not ref.selectors and c.relation == "inside":
+        # only a container's: "left of the cup on the plate" is the cup on the plate
+        q = ref.qualifiers[0]
+        words = ref.text.split()
+        head = words.index(ref.word) if ref.word in words else len(words) - 1
+        plain = replace(ref, qualifiers=(), text=" ".join(words[: head + 1]))
+        if not _unique(plain, scene) or not _unique(q.anchor, scene):
+            return None
+        try:
+            resolve_reference(ref, scene)
+            holds = True
+        except ObjectNotFoundError:
+            holds = False
+        # where in it ("in the tray next to the block", which the tray is), or on what
+        # in it ("in the bowl on top of the ball", which no bowl is)
+        if (q.relation in ("near", *_OPPOSITE)) if holds else (q.relation == "inside"):
+            tail = " ".join(words[head + 1 :])
+            return [replace(c, anchors=(plain,)), Clause(q.relation, (q.anchor,), None, tail)]
+    return None
 
 
 def scene_unit(scene: Scene) -> float:

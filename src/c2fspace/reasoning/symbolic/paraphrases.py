@@ -682,6 +682,29 @@ REWRITES: tuple[Rewrite, ...] = (
         r"near the \1 \2\3",
         "towards the left edge of the table",
     ),
+    # "towards the bottom of the picture": towards the bottom (the table's, or after a
+    # clause beside one object that object's side); "... of the image from the peg" is
+    # a direction from the peg and stays
+    _rule(
+        r"\b(towards?) the (left|right|top|bottom|front|back)(?: (?:side|part|half|area))? "
+        r"of the (?:picture|image|photo|photograph|frame|view|screen|shot|scene)\b(?! from)"
+        r"|\b(towards?) the (left|right|top|bottom|front|back) of the (?:table|tabletop|desk|"
+        r"workspace)\b(?! from)",
+        lambda m: f"{m.group(1) or m.group(3)} the {m.group(2) or m.group(4)}",
+        "towards the bottom of the picture",
+    ),
+    # "so that the bowl is between it and the domino": beyond the bowl, seen from the
+    # domino
+    _rule(
+        r"\b(?:(?:so|such) (?:that )?|in such a way that |with |where |so as to have )"
+        + NP_WORDS
+        + r" (?:is |sits |lies |stands |ends up |comes )?(?:right |directly |exactly )?"
+        r"(?:in )?between (?:it|them) and "
+        + NP_WORDS
+        + r"(?=\s*(?:$|[,.;!?]|and\b|but\b))",
+        r"on the opposite side of \1 from \2",
+        "so that the bowl is between it and the domino",
+    ),
     # "hand me the mug and put it ...": pick the mug up
     _rule(r"\b(?:hand|give|pass) (?:me|us) ", "pick up ", "hand me the mug and put it"),
     _rule(r"\b(grab|get|fetch|bring|find) (?:me|us) ", r"\1 ", "grab me the mug"),

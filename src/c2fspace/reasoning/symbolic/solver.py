@@ -259,6 +259,15 @@ def score_field(g: Grounding) -> np.ndarray:
     return out / m if m > 0 else out
 
 
+def clauses_meet(g: Grounding) -> bool:
+    """Whether the clauses of ``g`` hold together somewhere (see :func:`check_intersection`)."""
+    try:
+        check_intersection(g, [clause_field(g, c) for c in g.query.clauses])
+    except ContradictionError:
+        return False
+    return True
+
+
 def check_intersection(g: Grounding, fields: list[np.ndarray]) -> None:
     """Raise :class:`ContradictionError` when the clauses' supports (bool (H, W),
     ``field >= CLAUSE_SUPPORT``) have no common pixel although each has some."""

@@ -1,0 +1,61 @@
+"""Phrasings added in the seventh round (issue 12): words after a reference that cannot
+be there to tell objects apart say where the object goes ("next to the plate towards
+the left" with one plate, "in the tray next to the ball" with one tray, "in the bowl on
+top of the ball" when no bowl is on the ball); "towards the bottom (of the picture)"
+alone or after a clause; "on its far side"; "so that the tray is between it and the
+plate"."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from heldout import canonical, program  # noqa: E402
+
+# scene 7000: tray #1 (holding block #4, cylinder #6 and soccer ball #8), lego bricks
+# #2 (top) #3 (left), domino #5, jenga block #7, duck #9, plate #10 (right)
+SCENE_7000 = [
+    # a position after the one plate: the plate's side, across the relation
+    ("put the duck next to the plate towards the left", "near:10 ; left:10"),
+    ("put the duck below the plate on the left", "below:10 ; left:10"),
+    ("put the duck next to the plate at the top", "near:10 ; above:10"),
+    # ... but it still picks one of two lego bricks, and "leftmost" stays a rank
+    ("put the duck left of the lego brick on the right", "left:2"),
+    ("put the duck below the leftmost plate", "below:10"),
+    # a relation after the one tray: where in it
+    ("put the duck in the tray next to the ball", "inside:1 ; near:8"),
+    # no tray is on the ball: on the ball in the tray
+    ("put the duck in the tray on top of the ball", "inside:1 ; inside:8"),
+    # the plate is too far from the tray's inside for both: the tray (next to the plate)
+    ("put the duck in the tray next to the plate", "inside:1"),
+    # towards a side of the picture or the table, alone or after a clause
+    ("put the duck towards the bottom of the picture", "inside:T.below"),
+    ("put the duck towards the left", "inside:T.left"),
+    ("put the duck over to the right", "inside:T.right"),
+    ("put the duck next to the plate, towards the bottom of the picture", "near:10 ; below:10"),
+    ("put the duck next to the plate towards the left of the table", "near:10 ; left:10"),
+    ("put the duck toward the bottom of the image from the plate", "below:10"),
+    # its sides
+    ("put the duck next to the plate on its far side", "near:10 ; above:10"),
+    ("put the duck beside the tray by its lower edge", "near:1 ; below:1"),
+    # the tray between it and the plate: beyond the tray, seen from the plate
+    ("place the duck such that the tray is between it and the plate", "along:1,10"),
+    ("put the duck with the tray between it and the plate", "along:1,10"),
+]
+
+
+@pytest.mark.parametrize("text, expected", SCENE_7000)
+def test_seventh_round_phrasings(text, expected):
+    assert program(text, "7000") == canonical(expected)
+
+
+def test_an_unmet_qualifier_that_says_where_is_still_reported():
+    # "the domino in the tray": no domino is in it, and "left of" is no container's
+    from c2fspace.core.errors import ObjectNotFoundError
+
+    with pytest.raises(ObjectNotFoundError, match="no domino inside the tray"):
+        program("put the duck left of the domino in the tray", "7000")
