@@ -80,6 +80,12 @@ def train(
         "--slic-iterations",
         help="SLIC iterations (default: 5 for skimage, 2 for opencv).",
     ),
+    slic_ruler: float | None = typer.Option(
+        None,
+        "--slic-ruler",
+        help="OpenCV SLIC's smoothness against the 0-255 gray levels (default: 20; "
+        "--superpixels opencv only).",
+    ),
     threads: int = typer.Option(
         _D["threads"], "--threads", help="torch CPU threads (1: robust on a busy 2-core machine)."
     ),
@@ -116,7 +122,7 @@ def train(
         alphas=alpha_values,
         threads=threads,
         max_samples=max_samples,
-        superpixels=SuperpixelConfig.for_method(superpixels, slic_iterations),
+        superpixels=SuperpixelConfig.for_method(superpixels, slic_iterations, slic_ruler),
         model=GPSConfig(
             hidden=hidden,
             layers=layers,

@@ -100,15 +100,18 @@ class SuperpixelConfig:
             raise RefinementError(f"ruler must be positive, got {self.ruler}")
 
     @classmethod
-    def for_method(cls, method: str, iterations: int | None = None) -> SuperpixelConfig:
+    def for_method(
+        cls, method: str, iterations: int | None = None, ruler: float | None = None
+    ) -> SuperpixelConfig:
         """The settings of ``method``'s shipped weights (scikit-image: 5 iterations,
-        OpenCV: 2), with ``iterations`` instead when given."""
+        OpenCV: 2), with ``iterations`` (and OpenCV's ``ruler``) instead when given."""
         preset = {"skimage": 5, "opencv": 2}
         if method not in preset:
             raise RefinementError(
                 f"superpixel method must be one of {', '.join(SUPERPIXEL_METHODS)}, got {method!r}"
             )
-        return cls(method=method, max_num_iter=iterations or preset[method])
+        extra = {} if ruler is None else {"ruler": float(ruler)}
+        return cls(method=method, max_num_iter=iterations or preset[method], **extra)
 
     @classmethod
     def from_dict(cls, d: dict[str, float | str]) -> SuperpixelConfig:

@@ -174,8 +174,14 @@ def _destination_reading(query: Query, scene: Scene) -> Query:
 _SIDES = {"left": "left", "right": "right", "top": "above", "bottom": "below"}
 _OPPOSITE = {"left": "right", "right": "left", "above": "below", "below": "above"}
 #: the words after a noun that say which side ("on the left", "towards the top")
-_SIDE_WORDS = {"left": "left", "right": "right", "top": "top", "bottom": "bottom",
-               "front": "bottom", "back": "top"}
+_SIDE_WORDS = {
+    "left": "left",
+    "right": "right",
+    "top": "top",
+    "bottom": "bottom",
+    "front": "bottom",
+    "back": "top",
+}
 
 
 def anchor_reading(query: Query, scene: Scene) -> Query:

@@ -699,9 +699,7 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\b(?:(?:so|such) (?:that )?|in such a way that |with |where |so as to have )"
         + NP_WORDS
         + r" (?:is |sits |lies |stands |ends up |comes )?(?:right |directly |exactly )?"
-        r"(?:in )?between (?:it|them) and "
-        + NP_WORDS
-        + r"(?=\s*(?:$|[,.;!?]|and\b|but\b))",
+        r"(?:in )?between (?:it|them) and " + NP_WORDS + r"(?=\s*(?:$|[,.;!?]|and\b|but\b))",
         r"on the opposite side of \1 from \2",
         "so that the bowl is between it and the domino",
     ),
