@@ -62,6 +62,16 @@ def test_more_iterations_move_the_opencv_boundaries():
     assert not np.array_equal(one, four)
 
 
+def test_the_ruler_changes_the_opencv_boundaries_and_is_recorded():
+    gray = grayscale(_table(2))
+    smooth = SuperpixelConfig.for_method("opencv", 2, ruler=25.5)
+    assert smooth.ruler == 25.5 and SuperpixelConfig.for_method("opencv").ruler == 20.0
+    assert SuperpixelConfig.from_dict(smooth.to_dict()) == smooth
+    a = slic_superpixels(gray, smooth)
+    b = slic_superpixels(gray, SuperpixelConfig.for_method("opencv", 2, ruler=5.0))
+    assert not np.array_equal(a, b)
+
+
 def test_a_weights_spec_without_a_method_is_read_as_scikit_image():
     d = SuperpixelConfig.for_method("opencv").to_dict()
     assert d["method"] == "opencv" and d["max_num_iter"] == 2
