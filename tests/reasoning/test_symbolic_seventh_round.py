@@ -48,9 +48,33 @@ SCENE_7000 = [
 ]
 
 
-@pytest.mark.parametrize("text, expected", SCENE_7000)
-def test_seventh_round_phrasings(text, expected):
-    assert program(text, "7000") == canonical(expected)
+# scene 7001: orange box #1 holding soccer ball #2 (416, 309); soccer balls #3 (154, 113)
+# and #4 (111, 336); domino #5, duck #6, plate #7 (212, 394)
+SCENE_7001 = [
+    # a corner after one of several balls: the ball nearest that corner
+    ("set the domino below the ball in the top left corner", "below:3"),
+    ("put the duck next to the ball at the bottom right", "near:2"),
+    ("put the duck near the top left ball", "near:3"),
+    # ... while after the one plate or the one domino it stays the table's corner
+    (
+        "put the duck below the plate in the bottom left corner",
+        "below:7 ; inside:T.below ; inside:T.left",
+    ),
+    # a corner word before a noun is the noun's ("the bottom-left ball"), not the table's
+    ("put the duck close to the bottom-left ball", "near:4"),
+    ("put the duck close to the bottom left ball but not touching it", "near:4"),
+    ("put the duck at the bottom right", "inside:T.below ; inside:T.right"),
+    # "at" an object: beside it
+    ("put the duck at the box", "near:1"),
+    ("put the duck at the plate", "near:7"),
+]
+
+ALL = [("7000", t, e) for t, e in SCENE_7000] + [("7001", t, e) for t, e in SCENE_7001]
+
+
+@pytest.mark.parametrize("scene_id, text, expected", ALL)
+def test_seventh_round_phrasings(scene_id, text, expected):
+    assert program(text, scene_id) == canonical(expected)
 
 
 def test_an_unmet_qualifier_that_says_where_is_still_reported():

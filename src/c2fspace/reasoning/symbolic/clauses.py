@@ -96,7 +96,10 @@ class ClauseParser(Cursor):
             if corner is not None and d is None:
                 after = self.i + corner[1]
                 img = match_phrase(self.t, after, IMAGE_WORDS)
-                if img is not None or self.peek(corner[1]) not in (*POS_BLOCKERS, "of", "from"):
+                if img is not None or (
+                    self.peek(corner[1]) not in (*POS_BLOCKERS, "of", "from")
+                    and self._noun_at(after) is None  # "the bottom left ball": a ball
+                ):
                     # "in the lower left corner (of the table)": that corner of the table
                     self.i = after + (img[1] if img is not None else 0)
                     first, second = str(corner[0]).split("+")

@@ -14,7 +14,7 @@ import numpy as np
 
 from c2fspace.core.errors import ObjectNotFoundError, ReasoningError
 from c2fspace.core.scene import Scene, SceneObject
-from c2fspace.reasoning.symbolic.query import Clause, Query, Reference
+from c2fspace.reasoning.symbolic.query import Clause, Query, Reference, Selector
 from c2fspace.reasoning.symbolic.resolve import Resolved, resolve_reference
 
 __all__ = ["DIRECTIONS", "Grounding", "ground_query", "scene_unit", "centre"]
@@ -201,8 +201,9 @@ def anchor_reading(query: Query, scene: Scene) -> Query:
     Frames: none (references only); the scene is read for the objects' kinds.
     """
     clauses: list[Clause] = []
-    changed = False
-    for c in query.clauses:
+    merged = _corner_of_anchor(list(query.clauses), scene)
+    changed = merged is not None
+    for c in merged if merged is not None else query.clauses:
         extra = _split_anchor(c, scene) if len(c.anchors) == 1 and c.distance is None else None
         if extra is None:
             clauses.append(c)
@@ -212,6 +213,38 @@ def anchor_reading(query: Query, scene: Scene) -> Query:
     if not changed:
         return query
     return replace(query, clauses=tuple(clauses), destination=None)
+
+
+_VERTICAL = {"above": "top", "below": "bottom"}
+_HORIZONTAL = {"left": "left", "right": "right"}
+
+
+def _corner_of_anchor(clauses: list[Clause], scene: Scene) -> list[Clause] | None:
+    """ "below the ball in the top left corner" with several balls: the ball nearest that
+    corner (the corner's two table clauses become the ball's selectors), else None."""
+    for i in range(len(clauses) - 2):
+        c, a, b = clauses[i], clauses[i + 1], clauses[i + 2]
+        if len(c.anchors) != 1 or c.anchors[0].noun == "table" or c.anchors[0].plural:
+            continue
+        if not all(len(x.anchors) == 1 and x.anchors[0].noun == "table" for x in (a, b)):
+            continue
+        if a.text != b.text or {a.relation, b.relation} - {*_VERTICAL, *_HORIZONTAL}:
+            continue
+        v = _VERTICAL.get(a.relation) or _VERTICAL.get(b.relation)
+        h = _HORIZONTAL.get(a.relation) or _HORIZONTAL.get(b.relation)
+        ref = c.anchors[0]
+        if v is None or h is None or ref.selectors or _unique(ref, scene):
+            continue
+        try:
+            if len(resolve_reference(ref, scene).objects) < 2:
+                continue
+        except ObjectNotFoundError:
+            continue
+        picked = replace(
+            ref, selectors=(Selector(v), Selector(h)), text=f"{ref.text} {a.text}".strip()
+        )
+        return [*clauses[:i], replace(c, anchors=(picked,)), *clauses[i + 3 :]]
+    return None
 
 
 def _unique(ref: Reference, scene: Scene) -> bool:

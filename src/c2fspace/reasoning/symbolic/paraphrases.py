@@ -396,11 +396,12 @@ REWRITES: tuple[Rewrite, ...] = (
         ", on the side ",
         "just outside the box on the side closest to the plate",
     ),
-    # "at the bottom right": that corner of the table ("the bottom right of the tray" kept)
+    # "at the bottom right": that corner of the table ("the bottom right of the tray" and
+    # "close to the bottom left ball", where a noun follows, kept)
     _rule(
         r"\b(at|in|on|to|into|toward|towards) the (top|bottom|upper|lower) (left|right)"
-        r"\b(?![- ](?:hand|corner|of|side|edge|end|quadrant|part|area|region|section|quarter|"
-        r"half)\b)",
+        r"(?=\s*(?:$|[,.;:!?)]|(?:and|but|while|so|then|close|near|next|beside|by|please|"
+        r"just|right|where|if|or|with|without|away|from|again|instead|too)\b))",
         r"\1 the \2 \3 corner",
         "position the duck at the bottom right, close to the plate",
     ),
@@ -708,7 +709,7 @@ REWRITES: tuple[Rewrite, ...] = (
     _rule(r"\b(grab|get|fetch|bring|find) (?:me|us) ", r"\1 ", "grab me the mug"),
     # "put the mug where the domino is", "swap the mug with the domino": in its place
     _rule(
-        r"\bwhere ((?:the|that|this) (?:[a-z]+ ){0,3}?[a-z]+) (?:is|sits|lies|stands|was)"
+        r"\bwhere ((?:the|that|this) (?:[a-z]+ ){0,6}?[a-z]+) (?:is|sits|lies|stands|was)"
         r"(?: (?:now|currently|right now|at the moment|before))?(?=\s*(?:$|[,.;!?]))",
         r"in place of \1",
         "put the mug where the domino is",

@@ -247,8 +247,15 @@ def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) 
         chosen = _apply_qualifier(q, chosen, scene, depth)
         if not chosen:
             raise _not_found(ref, scene, f"no {ref.noun} {q.relation} {q.anchor.text}")
-    for s in ref.selectors:
-        chosen = _apply_selector(s, chosen, scene, depth, ref if ref.plural else None)
+    selectors = list(ref.selectors)
+    while selectors:
+        s = selectors.pop(0)
+        corner = _corner(s, selectors[0]) if selectors and not ref.plural else None
+        if corner is not None:  # "the top left ball": the one nearest that corner
+            selectors.pop(0)
+            chosen = _corner_pick(corner, chosen, scene)
+        else:
+            chosen = _apply_selector(s, chosen, scene, depth, ref if ref.plural else None)
         if not chosen:
             raise _not_found(
                 ref, scene, f"only {len(candidates)} {ref.noun}(s), cannot pick that one"
@@ -362,6 +369,33 @@ def container_interior(obj: SceneObject) -> np.ndarray:
 
 #: sides a plural phrase's position keeps ("the dominoes on the left"): key → (axis, sign)
 _SIDES = {"left": (0, -1.0), "right": (0, 1.0), "top": (1, -1.0), "bottom": (1, 1.0)}
+
+
+def _corner(a: Selector, b: Selector) -> tuple[str, str] | None:
+    """``(vertical, horizontal)`` when two selectors name a corner together ("the top
+    left ball", "the ball at the bottom right"), else None."""
+    if a.rank != 1 or b.rank != 1 or a.anchor is not None or b.anchor is not None:
+        return None
+    keys = {a.key, b.key}
+    vertical = keys & {"top", "bottom"}
+    horizontal = keys & {"left", "right"}
+    if len(vertical) == 1 and len(horizontal) == 1:
+        return next(iter(vertical)), next(iter(horizontal))
+    return None
+
+
+def _corner_pick(
+    corner: tuple[str, str], objs: list[SceneObject], scene: Scene
+) -> list[SceneObject]:
+    """The object nearest the image corner ``(vertical, horizontal)``: the smallest sum of
+    its centroid's distances to the two sides, each over the image's size on that axis."""
+    if not objs:
+        return objs
+    h, w = scene.shape
+    cents = np.array([o.centroid for o in objs], dtype=np.float64)
+    u = cents[:, 0] / w if corner[1] == "left" else 1.0 - cents[:, 0] / w
+    v = cents[:, 1] / h if corner[0] == "top" else 1.0 - cents[:, 1] / h
+    return [objs[int(np.argmin(u + v))]]
 
 
 def _apply_selector(
