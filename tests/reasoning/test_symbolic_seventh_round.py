@@ -69,7 +69,27 @@ SCENE_7001 = [
     ("put the duck at the plate", "near:7"),
 ]
 
-ALL = [("7000", t, e) for t, e in SCENE_7000] + [("7001", t, e) for t, e in SCENE_7001]
+# scene 0010: tray #1 (holding red block #3), blue block #2, dominoes #4 (lower) #5,
+# red cylinder #6, lego brick #7, duck #8, mug #9
+SCENE_0010 = [
+    # a frame, an opinion or a correction first; a trailing "instead"
+    ("in the photo, the duck should go left of the tray", "left:1"),
+    ("i think the lego would look nice just above the blue block", "above:2"),
+    ("ideally the mug ends up somewhere left of the lego brick", "left:7"),
+    ("no wait, put the duck below the tray instead", "below:1"),
+    ("put the duck left of the mug, no wait, right of the mug", "right:9"),
+    ("let's have the duck above the upper domino", "above:5"),
+    ("the lego should sit below and slightly left of the mug", "below:9 ; left:9"),
+    ("is there space for the duck to the right of the cylinder? put it there", "right:6"),
+    ("put the mug as low as possible", "inside:T.below"),
+    ("put the mug below the tray, as far down as possible", "below:1 ; inside:T.below"),
+]
+
+ALL = (
+    [("7000", t, e) for t, e in SCENE_7000]
+    + [("7001", t, e) for t, e in SCENE_7001]
+    + [("0010", t, e) for t, e in SCENE_0010]
+)
 
 
 @pytest.mark.parametrize("scene_id, text, expected", ALL)

@@ -166,6 +166,63 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
+    # "put it left of the mug, no wait, right of it": the speaker's last word counts
+    _rule(
+        r"^.*\b(?:no wait|wait no|wait|no actually|actually no|actually|sorry|i mean|"
+        r"scratch that|correction|on second thought|on second thoughts|change of plans?)"
+        r"\s*[,.;:!]+\s*(?=[a-z])",
+        "",
+        "no wait, put the duck below the tray instead",
+    ),
+    # "in the photo, ...", "i think ...", "ideally ...": a frame or an opinion first
+    _rule(
+        r"^(\W*)(?:(?:(?:in|on) (?:the|this) (?:photo|picture|image|frame|scene|view|shot)|"
+        r"i think|i guess|i suppose|i feel like|i reckon|i believe|honestly|ideally|"
+        r"basically|maybe|perhaps|probably|hmm+|um+|uh+|well|alright|okay|ok)\b\s*[,:]?\s+)+",
+        r"\1",
+        "in the photo, the duck should go left of the tray",
+    ),
+    # "let's have the duck above the domino": put it there
+    _rule(
+        r"^(\W*)(?:let's |lets |let us |please |can you |could you |i'd like to |i want to )?"
+        r"have (?=(?:the|a|an|it|that|this) )",
+        r"\1put ",
+        "let's have the duck above the upper domino",
+    ),
+    # "below and slightly left of the mug": the hedge inside a direction pair
+    _rule(
+        r"\b(and|but) (?:slightly|a bit|a little|a touch|somewhat|just) (?=(?:to the )?"
+        r"(?:left|right)\b|above\b|below\b|under\b|over\b)",
+        r"\1 ",
+        "the lego should sit below and slightly left of the mug",
+    ),
+    # "as far down as possible": the very bottom (of the table, or of the object before)
+    _rule(
+        r"\bas (far down|low|far up|high|far left|far to the left|far right|far to the right|"
+        r"far forward|far back)(?: as (?:possible|you can|it goes|it can go|you are able))\b",
+        lambda m: {
+            "far down": "at the very bottom",
+            "low": "at the very bottom",
+            "far forward": "at the very bottom",
+            "far up": "at the very top",
+            "high": "at the very top",
+            "far back": "at the very top",
+            "far left": "at the far left",
+            "far to the left": "at the far left",
+            "far right": "at the far right",
+            "far to the right": "at the far right",
+        }[m.group(1)],
+        "put the mug below the tray, as far down as possible",
+    ),
+    # "... below the tray instead": a trailing "instead" says nothing of where
+    _rule(r",?\s*\binstead\s*[.!]?\s*$", "", "put the duck below the tray instead"),
+    # "is there space ... ? put it there": the question says where
+    _rule(
+        r"\?\s*(?:if so,? |then |so |ok,? |okay,? )?(?:please )?(?:put|place|set|move|drop) "
+        r"(?:it|that|this) there\b[.!]?\s*$",
+        "",
+        "is there space for the duck to the right of the cylinder? put it there",
+    ),
     # "next 2 the plate": next to it
     _rule(
         r"\b(next|close|closer|near|nearer|up|over) 2 (?=(?:the|a|it|that|this)\b)",
