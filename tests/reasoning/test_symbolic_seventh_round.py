@@ -85,10 +85,24 @@ SCENE_0010 = [
     ("put the mug below the tray, as far down as possible", "below:1 ; inside:T.below"),
 ]
 
+# scene 0005: bowl #1, teddy bears #2 (top) #3 (bottom right), block #4, domino #5, mug #6
+SCENE_0005 = [
+    ("put the mug next to the bear that isn't at the top", "near:3"),
+    ("put the mug opposite the domino across the table", "far:5"),
+    ("place the domino right of the mug by roughly one mug width", "right:6"),
+    # a shift with no object: from where the object is now
+    ("put the domino further right", "right:5"),
+    ("nudge the mug a little to the left", "left:6"),
+    ("put the mug a bit higher", "above:6"),
+    # ... but "to the left" alone is the table's left
+    ("put the mug to the left", "inside:T.left"),
+]
+
 ALL = (
     [("7000", t, e) for t, e in SCENE_7000]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("0010", t, e) for t, e in SCENE_0010]
+    + [("0005", t, e) for t, e in SCENE_0005]
 )
 
 

@@ -47,6 +47,10 @@ EDGE_WORDS = frozenset({"corner", "edge", "rim", "border", "perimeter", "side"})
 INVERSE = {"left": "right", "right": "left", "above": "below", "below": "above", "near": "near"}
 #: the four directions
 DIRECTIONS = ("left", "right", "above", "below")
+#: the first words of a bare direction that say "more than now" ("further right", "a bit
+#: lower", "slightly higher"), which with no clause before it move the object from where
+#: it is ("to the left" alone stays the table's left)
+SHIFT_STARTS = ("further", "farther", "more", "a", "slightly", "lower", "higher", "down", "up")
 
 
 class ClauseParser(Cursor):
@@ -140,6 +144,18 @@ class ClauseParser(Cursor):
                 self.i += bare[1]
                 anchor = self.clauses[-1].anchors[0]
                 return Clause(str(bare[0]), (anchor,), None, self.span(start))
+            if (
+                bare is not None
+                and not self.clauses
+                and target is not None
+                and target.noun != "table"
+                and self.peek() in SHIFT_STARTS
+                and self.peek(bare[1]) not in ("of", "than", "from", "side", "hand", "edge")
+            ):
+                # "put the domino further right", "nudge the duck a bit lower": from where
+                # it is now
+                self.i += bare[1]
+                return Clause(str(bare[0]), (target,), None, self.span(start))
             alone = self.match(FAR_ALONE)
             if (
                 alone is not None

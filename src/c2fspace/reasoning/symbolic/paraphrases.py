@@ -214,6 +214,28 @@ REWRITES: tuple[Rewrite, ...] = (
         }[m.group(1)],
         "put the mug below the tray, as far down as possible",
     ),
+    # "the bear that isn't at the top": the other one, at the bottom
+    _rule(
+        r"\b(?:that|which) (?:is not|isn'?t|is n't|isn t) (on|at|to) the (top|bottom|left|right)\b",
+        lambda m: (
+            f"{m.group(1)} the "
+            + {"top": "bottom", "bottom": "top", "left": "right", "right": "left"}[m.group(2)]
+        ),
+        "put the mug next to the bear that isn't at the top",
+    ),
+    # "opposite the domino across the table": opposite it
+    _rule(
+        r"\b(opposite(?: to)? (?:the|a) (?:[a-z]+ ){0,3}?[a-z]+) across the (?:table|desk|room)\b",
+        r"\1",
+        "put the mug opposite the domino across the table",
+    ),
+    # "right of the mug by roughly one mug width": a length, which is not measured
+    _rule(
+        r",?\s*\bby (?:roughly |about |around |approximately |some |just )?(?:one|a|an|two|"
+        r"three|half a|\d+(?:\.\d+)?) (?:[a-z]+[- ])?(?:widths?|lengths?|sizes?|diameters?)\b",
+        "",
+        "place the domino right of the mug by roughly one mug width",
+    ),
     # "... below the tray instead": a trailing "instead" says nothing of where
     _rule(r",?\s*\binstead\s*[.!]?\s*$", "", "put the duck below the tray instead"),
     # "is there space ... ? put it there": the question says where
