@@ -98,11 +98,21 @@ SCENE_0005 = [
     ("put the mug to the left", "inside:T.left"),
 ]
 
+# scene 0004: red bowl #1 holding ball #2; balls #3 #4; yellow blocks #5 (left) #6 (right);
+# domino #7; lego brick #8
+SCENE_0004 = [
+    # "to the right" before a noun is the noun's ("the right yellow block")
+    ("put the lego brick halfway from the bowl to the right yellow block", "between:1,6"),
+    ("put the lego at the far right edge", "inside:T.right"),
+    ("put the lego next to the bowl, on the left side", "near:1 ; left:1"),
+]
+
 ALL = (
     [("7000", t, e) for t, e in SCENE_7000]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("0010", t, e) for t, e in SCENE_0010]
     + [("0005", t, e) for t, e in SCENE_0005]
+    + [("0004", t, e) for t, e in SCENE_0004]
 )
 
 

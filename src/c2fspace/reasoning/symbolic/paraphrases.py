@@ -783,6 +783,13 @@ REWRITES: tuple[Rewrite, ...] = (
         r"on the opposite side of \1 from \2",
         "so that the bowl is between it and the domino",
     ),
+    # "at the far right edge": the table's right edge
+    _rule(
+        r"\b(?:at|on|along|by|to|against) the (?:far |very |extreme )?(left|right|top|bottom) "
+        r"(?:hand )?(edge|border)\b(?! of)",
+        r"near the \1 \2 of the table",
+        "put the lego at the far right edge",
+    ),
     # "hand me the mug and put it ...": pick the mug up
     _rule(r"\b(?:hand|give|pass) (?:me|us) ", "pick up ", "hand me the mug and put it"),
     _rule(r"\b(grab|get|fetch|bring|find) (?:me|us) ", r"\1 ", "grab me the mug"),

@@ -229,6 +229,8 @@ class ReferenceParser(Cursor):
                 )
                 and (rel_here is None or rel_here[1] <= pos[1])
                 and not (self.peek() == "from" and self._noun_follows(pos[1]))
+                # nor "from the bowl to the right yellow block": "the right yellow block"
+                and not (self.peek() == "to" and self._noun_follows(pos[1]))
             ):
                 # (nor "... of the brick from the left block": "from" starts another object)
                 # (not "the ball at the bottom right of the box": that is a relation)
