@@ -107,12 +107,25 @@ SCENE_0004 = [
     ("put the lego next to the bowl, on the left side", "near:1 ; left:1"),
 ]
 
+# scene p001 (labels only, colours in pixels): brown bowl #1, orange container #2, teal
+# block #3, blue cube #4, pink ring #5, green cylinder #6, grey disk #7, yellow ring #8,
+# red block #9
+SCENE_P001 = [
+    # a plural of one bowl takes the container too (a broader label of the same kind)
+    ("put the yellow circle between the two bowls", "between:1+2"),
+    ("put the ring between the bowls", "between:1+2"),
+    ("put the ring near the rings", "near:5+8"),
+    # "..., no, ...": the correction counts
+    ("put the teal block nearest to the orange container... no, next to the brown bowl", "near:1"),
+]
+
 ALL = (
     [("7000", t, e) for t, e in SCENE_7000]
     + [("7001", t, e) for t, e in SCENE_7001]
     + [("0010", t, e) for t, e in SCENE_0010]
     + [("0005", t, e) for t, e in SCENE_0005]
     + [("0004", t, e) for t, e in SCENE_0004]
+    + [("p001", t, e) for t, e in SCENE_P001]
 )
 
 

@@ -170,7 +170,7 @@ REWRITES: tuple[Rewrite, ...] = (
     _rule(
         r"^.*\b(?:no wait|wait no|wait|no actually|actually no|actually|sorry|i mean|"
         r"scratch that|correction|on second thought|on second thoughts|change of plans?)"
-        r"\s*[,.;:!]+\s*(?=[a-z])",
+        r"\s*[,.;:!]+\s*(?=[a-z])|^.*[.,;!?]\s*no\s*[,.;:!]+\s*(?=[a-z])",
         "",
         "no wait, put the duck below the tray instead",
     ),

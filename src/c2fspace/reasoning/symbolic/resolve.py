@@ -179,6 +179,15 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
     if not levels:
         raise _not_found(ref, scene, f"no {ref.noun}")
     cands = levels[min(levels)]
+    if ref.plural and ref.color is None:
+        # "the two bowls" when the scene labels one bowl and one container: a plural of
+        # one best-named object takes the next names of the same tier (a broader label)
+        want = ref.count or 2
+        for lv in sorted(levels):
+            if len(cands) >= want:
+                break
+            if lv > min(levels) and _tier(lv) == _tier(min(levels)):
+                cands = cands + levels[lv]
     if not (ref.plural or ref.selectors or ref.color) and ref.word and min(levels) == 0:
         # "the cube" when the scene labels one object "cube" and others "block": that one
         # ("the third cube from the right", "the blue block" still count them all)
