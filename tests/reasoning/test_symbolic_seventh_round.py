@@ -119,6 +119,21 @@ SCENE_P001 = [
     ("put the teal block nearest to the orange container... no, next to the brown bowl", "near:1"),
 ]
 
+# scene 0000: tray #1, cylinders #2 red #3 blue #4 green, plate #5, soccer ball #6,
+# domino #7, jenga block #8
+SCENE_0000 = [
+    ("set the ball down to the left of the tray, roughly halfway to the image border", "left:1"),
+    ("put the jenga block to my left of the domino", "left:7"),
+    # halfway from where it is: between the ball and the tray
+    ("move the ball halfway to the tray", "between:1,6"),
+    ("put the ball halfway between itself and the tray", "between:1,6"),
+    ("put the ball halfway between the plate and the tray", "between:1,5"),
+    (
+        "position the jenga block right next to the domino, towards the bottom of the picture",
+        "near:7 ; below:7",
+    ),
+]
+
 ALL = (
     [("7000", t, e) for t, e in SCENE_7000]
     + [("7001", t, e) for t, e in SCENE_7001]
@@ -126,6 +141,7 @@ ALL = (
     + [("0005", t, e) for t, e in SCENE_0005]
     + [("0004", t, e) for t, e in SCENE_0004]
     + [("p001", t, e) for t, e in SCENE_P001]
+    + [("0000", t, e) for t, e in SCENE_0000]
 )
 
 

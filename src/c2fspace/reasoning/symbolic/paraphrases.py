@@ -236,6 +236,34 @@ REWRITES: tuple[Rewrite, ...] = (
         "",
         "place the domino right of the mug by roughly one mug width",
     ),
+    # "left of the tray, roughly halfway to the image border": a length, not measured
+    _rule(
+        r",?\s*\b(?:roughly |about |around |approximately )?(?:halfway|half way|part way|"
+        r"partway|midway) (?:to|towards?) the (?:image |picture |photo |table )?(?:border|edge|"
+        r"side|end)\b",
+        "",
+        "set the ball down to the left of the tray, roughly halfway to the image border",
+    ),
+    # "move the ball halfway to the tray": between where the ball is and the tray
+    _rule(
+        r"^(.*?\b(?:put|place|move|set|slide|push|bring|drop|shift|nudge|take) "
+        r"(the (?:[a-z]+ ){0,3}?[a-z]+)) (?:roughly |about |around |approximately )?(?:halfway|"
+        r"half way|midway|mid way) (?:to|towards?|between (?:it|itself) and) (?=(?:the|a) )",
+        lambda m: f"{m.group(1)} halfway between {m.group(2)} and ",
+        "move the ball halfway to the tray",
+    ),
+    # "to my left of the domino": the picture's left (the camera looks down from the front)
+    _rule(
+        r"\b(to|on|at) my (left|right)\b",
+        r"\1 the \2",
+        "put the jenga block to my left of the domino",
+    ),
+    # "the ball's current spot": the ball, where it is
+    _rule(
+        r"'s (?:current|present|original|old|starting) (?:spot|position|place|location)\b",
+        "",
+        "beside the red cylinder on the side nearest the ball's current spot",
+    ),
     # "... below the tray instead": a trailing "instead" says nothing of where
     _rule(r",?\s*\binstead\s*[.!]?\s*$", "", "put the duck below the tray instead"),
     # "is there space ... ? put it there": the question says where
