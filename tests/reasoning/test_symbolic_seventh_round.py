@@ -14,7 +14,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from heldout import canonical, program  # noqa: E402
+from heldout import canonical, program, scene  # noqa: E402
 
 # scene 7000: tray #1 (holding block #4, cylinder #6 and soccer ball #8), lego bricks
 # #2 (top) #3 (left), domino #5, jenga block #7, duck #9, plate #10 (right)
@@ -132,6 +132,15 @@ SCENE_0000 = [
         "position the jenga block right next to the domino, towards the bottom of the picture",
         "near:7 ; below:7",
     ),
+    # the camera's side, a centred relation, an adverb of manner, "near where X are"
+    ("put the domino next to the plate, but on the side away from the camera", "near:5 ; above:5"),
+    ("position the ball right in front of the tray, centred", "below:1"),
+    ("place the domino snugly between the tray and the plate", "between:1,5"),
+    ("put the ball near where the plate is", "near:5"),
+    ("put the domino just left of center", "inside:T.left"),
+    # the table's border far from an object
+    ("place the ball in the corner furthest from the tray", "outside:T ; far:1"),
+    ("put the ball on the side of the table away from the tray", "outside:T ; far:1"),
 ]
 
 ALL = (
@@ -156,3 +165,19 @@ def test_an_unmet_qualifier_that_says_where_is_still_reported():
 
     with pytest.raises(ObjectNotFoundError, match="no domino inside the tray"):
         program("put the duck left of the domino in the tray", "7000")
+
+
+def test_far_in_a_chain_is_as_far_as_the_other_clauses_allow():
+    # the jenga block (541, 303) is on the right: the right side's part farthest from it,
+    # not a contradiction with the farthest spot on the whole table (the top left)
+    import numpy as np
+
+    from c2fspace.reasoning.symbolic.grounding import ground_query
+    from c2fspace.reasoning.symbolic.parser import parse_instruction
+    from c2fspace.reasoning.symbolic.solver import score_field
+
+    sc = scene("0000")
+    text = "put the ball somewhere on the right side of the table, away from the jenga block"
+    ys, xs = np.nonzero(score_field(ground_query(parse_instruction(text), sc)) >= 0.5)
+    assert xs.min() > sc.width / 2
+    assert np.hypot(xs - 541, ys - 303).min() > 120

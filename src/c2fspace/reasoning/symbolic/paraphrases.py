@@ -264,6 +264,41 @@ REWRITES: tuple[Rewrite, ...] = (
         "",
         "beside the red cylinder on the side nearest the ball's current spot",
     ),
+    # "on the side away from the camera": the far side (the camera looks from the front)
+    _rule(
+        r"\bon the side (?:that is |which is )?(?:facing )?(away from|turned away from|"
+        r"facing|nearest|closest to|nearer|closer to|towards?) (?:the camera|me|us|the viewer|"
+        r"the robot)\b",
+        lambda m: "on the far side" if "away" in m.group(1) else "on the near side",
+        "put the domino next to the plate, but on the side away from the camera",
+    ),
+    # "right in front of the tray, centred": the relation's own centre line
+    _rule(
+        r",?\s*\b(?:nicely |roughly |more or less |perfectly )?(?:centred|centered)"
+        r"(?: on it| with it| under it| above it)?\s*[.!]?\s*$",
+        "",
+        "position the ball right in front of the tray, centred",
+    ),
+    # "snugly between", "neatly beside": how, not where
+    _rule(
+        r"\b(?:snugly|neatly|carefully|gently|nicely|tightly|squarely|softly|safely|firmly)"
+        r" (?=[a-z])",
+        "",
+        "place the domino snugly between the green and blue cylinders",
+    ),
+    # "near where the red and blue cylinders are": near them
+    _rule(
+        r"\b(near|next to|close to|by|beside|around) where ((?:the|a) (?:[a-z]+ ){0,6}?[a-z]+) "
+        r"(?:are|is|sit|sits|lie|lies|stand|stands)\b",
+        r"\1 \2",
+        "put the ball near where the red and blue cylinders are",
+    ),
+    # "just left of center": of the table's centre
+    _rule(
+        r"\b(left|right) of (?:the )?(?:center|centre|middle)\b(?! of)",
+        r"\1 of the centre of the table",
+        "put the domino just left of center",
+    ),
     # "... below the tray instead": a trailing "instead" says nothing of where
     _rule(r",?\s*\binstead\s*[.!]?\s*$", "", "put the duck below the tray instead"),
     # "is there space ... ? put it there": the question says where
@@ -511,6 +546,16 @@ REWRITES: tuple[Rewrite, ...] = (
         r"just|right|where|if|or|with|without|away|from|again|instead|too)\b))",
         r"\1 the \2 \3 corner",
         "position the duck at the bottom right, close to the plate",
+    ),
+    # "the corner furthest from the tray": the table's border band, far from the tray
+    _rule(
+        r"\b(?:(?:at|on|along|to|toward|towards|by|in|into) )?the (?:(?:outer|opposite) )?"
+        r"(?:(?:edge|border|rim|corner|boundary)(?: of the (?:table|tabletop|desk|workspace))?|"
+        r"side of the (?:table|tabletop|desk|workspace)) "
+        r"(?:that is |which is )?(?:furthest from|farthest from|furthest away from|farthest away "
+        r"from|away from) (?!the (?:camera|robot|viewer|observer)\b)" + NP_END,
+        r"outside the table and far from \1",
+        "place the ball in the corner furthest from the tray",
     ),
     # "the edge of the table nearest the ball", "the corner near the plate": the band
     # along the table's border ("outside" the table), near the ball

@@ -93,6 +93,43 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
     return out
 
 
+def _far_within_the_rest(
+    g: Grounding, fields: list[np.ndarray], allowed: np.ndarray
+) -> np.ndarray | None:
+    """The plain meanings again, with "far from X" as far as the other clauses allow:
+    at least ``FAR_SHARE`` of the largest distance from X among the free pixels where
+    every other clause holds plainly ("on the right side of the table, away from the
+    block" when the block is on the right too: the part of the right side farthest
+    from it). float32 (H, W) in [0, 1], or None (no far clause, or still nowhere)."""
+    from c2fspace.reasoning.symbolic import solver as s
+
+    clauses = list(g.query.clauses)
+    far = [i for i, c in enumerate(clauses) if c.relation == "far" and c.distance is None]
+    if not far or len(far) == len(clauses):
+        return None
+    rest = np.ones(fields[0].shape, dtype=np.float32)
+    for i, (clause, f) in enumerate(zip(clauses, fields, strict=True)):
+        if i not in far:
+            rest *= plain_support(g, clause, f)
+    room = allowed & (rest >= 0.5)
+    if not room.any():
+        return None
+    soft = s.EXTENTS.soft * s._scale(g)
+    out = rest
+    for i in far:
+        for ref in clauses[i].anchors:
+            objs = g.of(ref).objects
+            if not objs:
+                continue
+            masks = [distance_to(o.mask) for o in objs]
+            d = np.minimum.reduce(masks) if ref.plural else np.maximum.reduce(masks)
+            dstar = float(d[room].max())
+            out = out * s._plateau(d, FAR_SHARE * dstar, np.inf, soft).astype(np.float32)
+    if float((out * allowed).max(initial=0.0)) < 0.5:
+        return None
+    return out
+
+
 def relaxed_field(g: Grounding, fields: list[np.ndarray]) -> np.ndarray | None:
     """float32 (H, W): where every clause holds in its plain meaning, the product of the
     closeness to each clause's band, BAND_FLOOR + (1 - BAND_FLOOR) exp(-distance /
@@ -112,7 +149,9 @@ def relaxed_field(g: Grounding, fields: list[np.ndarray]) -> np.ndarray | None:
         if band.any():
             near *= BAND_FLOOR + (1.0 - BAND_FLOOR) * np.exp(-distance_to(band) / reach)
     if float((plain * allowed).max(initial=0.0)) < 0.5:
-        return None
+        plain = _far_within_the_rest(g, fields, allowed)
+        if plain is None:
+            return None
     out = plain * near
     m = float((out * allowed).max(initial=0.0))
     if m <= 0.0:
