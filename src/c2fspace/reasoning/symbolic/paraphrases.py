@@ -182,13 +182,6 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\1",
         "in the photo, the duck should go left of the tray",
     ),
-    # "let's have the duck above the domino": put it there
-    _rule(
-        r"^(\W*)(?:let's |lets |let us |please |can you |could you |i'd like to |i want to )?"
-        r"have (?=(?:the|a|an|it|that|this) )",
-        r"\1put ",
-        "let's have the duck above the upper domino",
-    ),
     # "below and slightly left of the mug": the hedge inside a direction pair
     _rule(
         r"\b(and|but) (?:slightly|a bit|a little|a touch|somewhat|just) (?=(?:to the )?"
@@ -820,6 +813,14 @@ REWRITES: tuple[Rewrite, ...] = (
         r"be placed|be put|be moved)\b",
         r"put \1",
         "make the duck end up below the lego",
+    ),
+    # "let's have the duck above the domino" (no verb: "... sit left of" is the rule
+    # before): put it there
+    _rule(
+        r"^(\W*)(?:let's |lets |let us |please |can you |could you |i'd like to |i want to )?"
+        r"have (?=(?:the|a|an|it|that|this) )",
+        r"\1put ",
+        "let's have the duck above the upper domino",
     ),
     # "to the right of the tray's right edge": right of the tray
     _rule(
