@@ -288,7 +288,8 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     # "just left of center": of the table's centre
     _rule(
-        r"\b(left|right) of (?:the )?(?:center|centre|middle)\b(?! of)",
+        r"\b(left|right) of (?:the )?(?:center|centre|middle)"
+        r"(?=\s*(?:$|[,.;:!?]|(?:and|but|please|then|so)\b))",
         r"\1 of the centre of the table",
         "put the domino just left of center",
     ),
