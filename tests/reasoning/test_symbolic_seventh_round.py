@@ -23,6 +23,12 @@ SCENE_7000 = [
     ("put the duck next to the plate towards the left", "near:10 ; left:10"),
     ("put the duck below the plate on the left", "below:10 ; left:10"),
     ("put the duck next to the plate at the top", "near:10 ; above:10"),
+    # verbs with particles, the open part of the table, hedged contact
+    ("line the duck up with the plate", "near:10"),
+    ("tuck the duck in next to the jenga block", "near:7"),
+    ("put the duck on the empty side of the table", "inside:T"),
+    ("put the duck near but not on the plate", "near:10"),
+    ("put the duck next to the tray so that it doesn't block the plate", "near:1"),
     # ... but it still picks one of two lego bricks, and "leftmost" stays a rank
     ("put the duck left of the lego brick on the right", "left:2"),
     ("put the duck below the leftmost plate", "below:10"),

@@ -293,6 +293,46 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\1 of the centre of the table",
         "put the domino just left of center",
     ),
+    # "line the duck up with the plate": in line with it
+    _rule(
+        r"\bline (the (?:[a-z]+ ){0,3}?[a-z]+|it) up (?=with )",
+        r"put \1 in line ",
+        "line the duck up with the plate",
+    ),
+    # "tuck the duck in next to the block": the particle says nothing of where
+    _rule(
+        r"\b(?:tuck|slot|fit|squeeze|slip|pop|stick|nestle) (the (?:[a-z]+ ){0,3}?[a-z]+|it) "
+        r"(?:in|away|down) (?=(?:next|beside|between|by|near|close|right|left|above|below|under|"
+        r"behind|in front|alongside|against)\b)",
+        r"put \1 ",
+        "tuck the duck in next to the jenga block",
+    ),
+    # "on the empty side of the table", "the middle of the empty space": the open area
+    _rule(
+        r"\b(?:on|at|in|to|into) the (?:emptiest|empty|free|open|clear|uncluttered|less "
+        r"cluttered|least cluttered) (?:side|part|half|end|area|bit|region)(?: of the "
+        r"(?:table|tabletop|desk|workspace))?(?! of)\b"
+        r"|\bin the (?:middle|centre|center) of the (?:empty|free|open|clear) (?:space|area|spot|"
+        r"region|part)\b",
+        "in an open area",
+        "put the duck on the empty side of the table",
+    ),
+    # "near but not on the plate": near it (the object stays off it anyway)
+    _rule(
+        r"\b(near|next to|close to|beside|by|against) but not (?:on|in|inside|touching|onto|"
+        r"on top of) (?=(?:the|a|it) )",
+        r"\1 ",
+        "put the duck near but not on the plate",
+    ),
+    # "..., so that it doesn't block the plate": the object keeps off the others anyway
+    _rule(
+        r",?\s*\bso (?:that )?it (?:doesn'?t|does not|does n't|won'?t|will not|wo n't|isn'?t|"
+        r"is not) (?:block|cover|touch|hide|obstruct|bump|hit|get in the way of|overlap|"
+        r"blocking|covering|touching|in the way of) (?:the|a|any) (?:[a-z]+ ){0,3}?[a-z]+"
+        r"\s*[.!]?\s*$",
+        "",
+        "put the duck next to the tray so that it doesn't block the plate",
+    ),
     # "... below the tray instead": a trailing "instead" says nothing of where
     _rule(r",?\s*\binstead\s*[.!]?\s*$", "", "put the duck below the tray instead"),
     # "is there space ... ? put it there": the question says where
