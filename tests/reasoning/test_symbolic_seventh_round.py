@@ -149,6 +149,16 @@ SCENE_0000 = [
     ("put the ball on the side of the table away from the tray", "outside:T ; far:1"),
 ]
 
+# scene 7002: bowls #1 green (279, 165) #2 purple (402, 98), dominoes #3 #4 #5, lego
+# brick #6 (480, 397), cylinder #7, jenga block #8
+SCENE_7002 = [
+    # "closer to it": to the object being moved
+    ("put the lego in whichever bowl is closer to it", "inside:1"),
+    ("put the lego in the bowl closest to it", "inside:1"),
+    ("put the lego next to whichever domino is nearer to it", "near:5"),
+    ("put the lego roughly where the two bowls meet", "between:1+2"),
+]
+
 ALL = (
     [("7000", t, e) for t, e in SCENE_7000]
     + [("7001", t, e) for t, e in SCENE_7001]
@@ -157,6 +167,7 @@ ALL = (
     + [("0004", t, e) for t, e in SCENE_0004]
     + [("p001", t, e) for t, e in SCENE_P001]
     + [("0000", t, e) for t, e in SCENE_0000]
+    + [("7002", t, e) for t, e in SCENE_7002]
 )
 
 

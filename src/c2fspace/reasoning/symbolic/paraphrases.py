@@ -293,6 +293,13 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\1 of the centre of the table",
         "put the domino just left of center",
     ),
+    # "where the two bowls meet": between them
+    _rule(
+        r"\b(?:roughly |about )?where (the (?:[a-z]+ ){0,3}?[a-z]+) (?:meet|touch|come together|"
+        r"join|nearly touch|almost touch)\b",
+        r"between \1",
+        "put the lego roughly where the two bowls meet",
+    ),
     # "line the duck up with the plate": in line with it
     _rule(
         r"\bline (the (?:[a-z]+ ){0,3}?[a-z]+|it) up (?=with )",
@@ -950,6 +957,20 @@ REWRITES: tuple[Rewrite, ...] = (
         "whichever brick is closer",
     ),
     _rule(r"\bwhichever\b", "the", "next to whichever"),
+    # "put the lego in the bowl that is closer to it", "... the bowl nearest it": nearest
+    # the object being moved (named after the verb)
+    _rule(
+        r"^(.*?\b(?:put|place|move|set|drop|slide|push|bring|take|pop|stick|shift) "
+        r"(the (?:[a-z]+ ){0,3}?[a-z]+)) (.*?(?:bowl|tray|box|plate|[a-z]+s?)) (?:(?:(?:that|which)"
+        r" (?:is|are) |(?:is|are) )(closest|nearest|closer|nearer)(?: to (?:it|itself))?|"
+        r"(closest|nearest|closer|nearer) to (?:it|itself))(?=\s*(?:$|[,.;!?]))",
+        lambda m: (
+            f"{m.group(1)} {m.group(3)} "
+            + ("closest" if (m.group(4) or m.group(5)) in ("closest", "closer") else "nearest")
+            + f" to {m.group(2)}"
+        ),
+        "put the lego in whichever bowl is closer to it",
+    ),
     # "by -3 times": a sign, kept
     _rule(r"(?<![\w.])-\s*(?=\d)", " minus ", "by -3 times"),
     _rule(r"-", " ", "teddy-bear"),
