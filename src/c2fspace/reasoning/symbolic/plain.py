@@ -100,7 +100,8 @@ def _far_within_the_rest(
     at least ``FAR_SHARE`` of the largest distance from X among the free pixels where
     every other clause holds plainly ("on the right side of the table, away from the
     block" when the block is on the right too: the part of the right side farthest
-    from it). float32 (H, W) in [0, 1], or None (no far clause, or still nowhere)."""
+    from it), and never within twice X's near reach, where X is plainly near.
+    float32 (H, W) in [0, 1], or None (no far clause, or still nowhere)."""
     from c2fspace.reasoning.symbolic import solver as s
 
     clauses = list(g.query.clauses)
@@ -124,7 +125,18 @@ def _far_within_the_rest(
             masks = [distance_to(o.mask) for o in objs]
             d = np.minimum.reduce(masks) if ref.plural else np.maximum.reduce(masks)
             dstar = float(d[room].max())
-            out = out * s._plateau(d, FAR_SHARE * dstar, np.inf, soft).astype(np.float32)
+            # never nearer than plainly near is far (twice the near reach): "near the tray
+            # and far from the tray" stays a contradiction
+            ex = s.EXTENTS
+            floor = max(
+                2.0
+                * s._clip(
+                    ex.near[0] * s._size(o), ex.near[1] * s._scale(g), ex.near[2] * s._scale(g)
+                )
+                for o in objs
+            )
+            lo = max(FAR_SHARE * dstar, floor)
+            out = out * s._plateau(d, lo, np.inf, soft).astype(np.float32)
     if float((out * allowed).max(initial=0.0)) < 0.5:
         return None
     return out
