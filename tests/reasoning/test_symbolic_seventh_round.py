@@ -157,6 +157,10 @@ SCENE_7002 = [
     ("put the lego in the bowl closest to it", "inside:1"),
     ("put the lego next to whichever domino is nearer to it", "near:5"),
     ("put the lego roughly where the two bowls meet", "between:1+2"),
+    # the lone one: farthest from every other object (the domino on the right)
+    ("put the lego near the domino that's all by itself", "near:5"),
+    ("put the lego left of the domino on its own", "left:5"),
+    ("put the lego above the isolated domino", "above:5"),
 ]
 
 ALL = (

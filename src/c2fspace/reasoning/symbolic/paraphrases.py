@@ -293,6 +293,15 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\1 of the centre of the table",
         "put the domino just left of center",
     ),
+    # "the domino that's all by itself": the lone domino
+    _rule(
+        r"\b" + NP_WORDS + r" (?:(?:that|which)(?: is|'s| s| sits| stands| lies) )?"
+        r"(?:all |off |out )?(?:by itself|on its own|alone|isolated|apart from the others|away "
+        r"from the others|apart from the rest|away from the rest|separate from the others)"
+        r"(?=\s*(?:$|[,.;:!?]|(?:and|but|then|please|so)\b))",
+        lambda m: re.sub(r"^(the|a) ", r"\1 lone ", m.group(1)),
+        "put the lego near the domino that's all by itself",
+    ),
     # "where the two bowls meet": between them
     _rule(
         r"\b(?:roughly |about )?where (the (?:[a-z]+ ){0,3}?[a-z]+) (?:meet|touch|come together|"

@@ -26,6 +26,7 @@ SELECTOR_KEYS = (
     "smallest",
     "closest",
     "farthest",
+    "isolated",
 )
 
 
@@ -33,7 +34,8 @@ SELECTOR_KEYS = (
 class Selector:
     """Picks instances by rank: "the leftmost" = ``Selector("left", 1)``, "the second
     from the right" = ``Selector("right", 2)``, "the last from the left" =
-    ``Selector("left", -1)``, "closest to the duck" = ``Selector("closest", 1, duck)``."""
+    ``Selector("left", -1)``, "closest to the duck" = ``Selector("closest", 1, duck)``,
+    "the lone domino" = ``Selector("isolated")`` (the farthest from every other object)."""
 
     key: str
     rank: int = 1

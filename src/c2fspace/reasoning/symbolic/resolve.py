@@ -448,6 +448,17 @@ def _apply_selector(
         key = cents[:, 1]
     elif s.key == "bottom":
         key = -cents[:, 1]
+    elif s.key == "isolated":
+        # "the lone domino", "the ball that is by itself": the one whose nearest other
+        # object (any kind, by centroid) is farthest away
+        others = np.array([o.centroid for o in scene.objects], dtype=np.float64)
+        gaps = []
+        for o, c in zip(objs, cents, strict=True):
+            d = np.hypot(others[:, 0] - c[0], others[:, 1] - c[1])
+            mine = np.array([q is o for q in scene.objects])
+            d = d[~mine]
+            gaps.append(float(d.min()) if d.size else 0.0)
+        key = -np.array(gaps, dtype=np.float64)
     elif s.key == "largest":
         key = -np.array([o.area for o in objs], dtype=np.float64)
     elif s.key == "smallest":
