@@ -14,6 +14,8 @@ import numpy as np
 
 from c2fspace.core.errors import ObjectNotFoundError, ReasoningError
 from c2fspace.core.scene import Scene, SceneObject
+from c2fspace.reasoning.symbolic.clauses import INVERSE
+from c2fspace.reasoning.symbolic.cursor import SIDE_KEY, TABLE_SIDE
 from c2fspace.reasoning.symbolic.query import Clause, Query, Reference, Selector
 from c2fspace.reasoning.symbolic.resolve import Resolved, resolve_reference
 
@@ -170,10 +172,8 @@ def _destination_reading(query: Query, scene: Scene) -> Query:
     return other if len(plain.objects) == 1 else query
 
 
-#: the sides a position after a reference names ("the plate on the left")
-_SIDES = {"left": "left", "right": "right", "top": "above", "bottom": "below"}
-_OPPOSITE = {"left": "right", "right": "left", "above": "below", "below": "above"}
-#: the words after a noun that say which side ("on the left", "towards the top")
+#: the words after a noun that say which side ("on the left", "towards the top"), as
+#: selector keys (TABLE_SIDE turns a key into its relation)
 _SIDE_WORDS = {
     "left": "left",
     "right": "right",
@@ -197,6 +197,8 @@ def anchor_reading(query: Query, scene: Scene) -> Query:
     - A relation after a reference that no object satisfies ("in the bowl on top of
       the ball" when no bowl is on the ball) with one object of its kind without it:
       a second clause (``inside(bowl) and inside(ball)``).
+    - A corner after one of several objects ("below the ball in the top left corner"):
+      the one nearest that corner, not the table's corner.
 
     Frames: none (references only); the scene is read for the objects' kinds.
     """
@@ -215,10 +217,6 @@ def anchor_reading(query: Query, scene: Scene) -> Query:
     return replace(query, clauses=tuple(clauses), destination=None)
 
 
-_VERTICAL = {"above": "top", "below": "bottom"}
-_HORIZONTAL = {"left": "left", "right": "right"}
-
-
 def _corner_of_anchor(clauses: list[Clause], scene: Scene) -> list[Clause] | None:
     """ "below the ball in the top left corner" with several balls: the ball nearest that
     corner (the corner's two table clauses become the ball's selectors), else None."""
@@ -228,18 +226,18 @@ def _corner_of_anchor(clauses: list[Clause], scene: Scene) -> list[Clause] | Non
             continue
         if not all(len(x.anchors) == 1 and x.anchors[0].noun == "table" for x in (a, b)):
             continue
-        if a.text != b.text or {a.relation, b.relation} - {*_VERTICAL, *_HORIZONTAL}:
+        keys = {SIDE_KEY.get(a.relation), SIDE_KEY.get(b.relation)}
+        if a.text != b.text or not (keys & {"top", "bottom"} and keys & {"left", "right"}):
             continue
-        v = _VERTICAL.get(a.relation) or _VERTICAL.get(b.relation)
-        h = _HORIZONTAL.get(a.relation) or _HORIZONTAL.get(b.relation)
         ref = c.anchors[0]
-        if v is None or h is None or ref.selectors or _unique(ref, scene):
+        if ref.selectors:
             continue
         try:
             if len(resolve_reference(ref, scene).objects) < 2:
                 continue
         except ObjectNotFoundError:
             continue
+        v, h = sorted(keys, key=lambda k: k in ("left", "right"))  # (vertical, horizontal)
         picked = replace(
             ref, selectors=(Selector(v), Selector(h)), text=f"{ref.text} {a.text}".strip()
         )
@@ -265,14 +263,15 @@ def _split_anchor(c: Clause, scene: Scene) -> list[Clause] | None:
         words = ref.text.split()
         head = words.index(ref.word) if ref.word in words else -1
         tail = words[head + 1 :] if head >= 0 else []
-        side = _SIDES.get(_SIDE_WORDS.get(tail[-1], "")) if tail else None
+        key = _SIDE_WORDS.get(tail[-1]) if tail else None
+        side = TABLE_SIDE.get(key) if key is not None else None
         if (
             side is None
             or sel.anchor is not None
             or sel.rank != 1
-            or _SIDES.get(sel.key) != side
-            or not (c.relation == "near" or c.relation in _OPPOSITE)
-            or side in (c.relation, _OPPOSITE.get(c.relation))
+            or sel.key != key
+            or c.relation not in INVERSE  # near or a direction
+            or side in (c.relation, INVERSE[c.relation])
         ):
             return None
         plain = replace(ref, selectors=(), text=" ".join(words[: head + 1]))
@@ -294,7 +293,7 @@ def _split_anchor(c: Clause, scene: Scene) -> list[Clause] | None:
             holds = False
         # where in it ("in the tray next to the block", which the tray is), or on what
         # in it ("in the bowl on top of the ball", which no bowl is)
-        if (q.relation in ("near", *_OPPOSITE)) if holds else (q.relation == "inside"):
+        if (q.relation in INVERSE) if holds else (q.relation == "inside"):
             tail = " ".join(words[head + 1 :])
             return [replace(c, anchors=(plain,)), Clause(q.relation, (q.anchor,), None, tail)]
     return None
