@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from c2fspace.core.scene import SceneObject
 from c2fspace.reasoning.symbolic.grounding import DIRECTIONS, Grounding
 from c2fspace.reasoning.symbolic.pixel_maps import distance_to, pixel_grid
 from c2fspace.reasoning.symbolic.query import Clause
@@ -74,8 +75,7 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
             elif rel == "below":
                 f = s._plateau(ys, y1 + gap, np.inf, soft) * np.ones_like(xs)
             elif rel == "near":
-                ex = s.EXTENTS
-                reach = s._clip(ex.near[0] * s._size(o), ex.near[1] * k, ex.near[2] * k)
+                reach = _near_reach(o, g)
                 lo = 0.5 * s._size(g.target) + gap if g.target is not None else -np.inf
                 f = s._plateau(distance_to(o.mask), lo, max(2.0 * reach, lo + reach), soft)
             else:  # far: at least FAR_SHARE as far as the farthest free pixel
@@ -93,8 +93,16 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
     return out
 
 
+def _near_reach(o: SceneObject, g: Grounding) -> float:
+    """The solver's near reach of ``o``, pixels: plainly near is within twice it."""
+    from c2fspace.reasoning.symbolic import solver as s
+
+    ex, k = s.EXTENTS, s._scale(g)
+    return float(s._clip(ex.near[0] * s._size(o), ex.near[1] * k, ex.near[2] * k))
+
+
 def _far_within_the_rest(
-    g: Grounding, fields: list[np.ndarray], allowed: np.ndarray
+    g: Grounding, supports: list[np.ndarray], allowed: np.ndarray
 ) -> np.ndarray | None:
     """The plain meanings again, with "far from X" as far as the other clauses allow:
     at least ``FAR_SHARE`` of the largest distance from X among the free pixels where
@@ -108,10 +116,10 @@ def _far_within_the_rest(
     far = [i for i, c in enumerate(clauses) if c.relation == "far" and c.distance is None]
     if not far or len(far) == len(clauses):
         return None
-    rest = np.ones(fields[0].shape, dtype=np.float32)
-    for i, (clause, f) in enumerate(zip(clauses, fields, strict=True)):
+    rest = np.ones(supports[0].shape, dtype=np.float32)
+    for i, support in enumerate(supports):
         if i not in far:
-            rest *= plain_support(g, clause, f)
+            rest *= support
     room = allowed & (rest >= 0.5)
     if not room.any():
         return None
@@ -127,14 +135,7 @@ def _far_within_the_rest(
             dstar = float(d[room].max())
             # never nearer than plainly near is far (twice the near reach): "near the tray
             # and far from the tray" stays a contradiction
-            ex = s.EXTENTS
-            floor = max(
-                2.0
-                * s._clip(
-                    ex.near[0] * s._size(o), ex.near[1] * s._scale(g), ex.near[2] * s._scale(g)
-                )
-                for o in objs
-            )
+            floor = max(2.0 * _near_reach(o, g) for o in objs)
             lo = max(FAR_SHARE * dstar, floor)
             out = out * s._plateau(d, lo, np.inf, soft).astype(np.float32)
     if float((out * allowed).max(initial=0.0)) < 0.5:
@@ -153,15 +154,15 @@ def relaxed_field(g: Grounding, fields: list[np.ndarray]) -> np.ndarray | None:
 
     allowed = s.allowed_space(g, 0.0)
     reach = BAND_REACH * s._scale(g)
-    plain = np.ones(fields[0].shape, dtype=np.float32)
+    supports = [plain_support(g, c, f) for c, f in zip(g.query.clauses, fields, strict=True)]
+    plain = np.prod(supports, axis=0, dtype=np.float32)
     near = np.ones(fields[0].shape, dtype=np.float32)
-    for clause, f in zip(g.query.clauses, fields, strict=True):
-        plain *= plain_support(g, clause, f)
+    for f in fields:
         band = f >= 0.5
         if band.any():
             near *= BAND_FLOOR + (1.0 - BAND_FLOOR) * np.exp(-distance_to(band) / reach)
     if float((plain * allowed).max(initial=0.0)) < 0.5:
-        plain = _far_within_the_rest(g, fields, allowed)
+        plain = _far_within_the_rest(g, supports, allowed)
         if plain is None:
             return None
     out = plain * near
