@@ -970,7 +970,7 @@ REWRITES: tuple[Rewrite, ...] = (
     # the object being moved (named after the verb)
     _rule(
         r"^(.*?\b(?:put|place|move|set|drop|slide|push|bring|take|pop|stick|shift) "
-        r"(the (?:[a-z]+ ){0,3}?[a-z]+)) (.*?(?:bowl|tray|box|plate|[a-z]+s?)) (?:(?:(?:that|which)"
+        r"(the (?:[a-z]+ ){0,3}?[a-z]+)) (.*?[a-z]) (?:(?:(?:that|which)"
         r" (?:is|are) |(?:is|are) )(closest|nearest|closer|nearer)(?: to (?:it|itself))?|"
         r"(closest|nearest|closer|nearer) to (?:it|itself))(?=\s*(?:$|[,.;!?]))",
         lambda m: (

@@ -451,14 +451,11 @@ def _apply_selector(
     elif s.key == "isolated":
         # "the lone domino", "the ball that is by itself": the one whose nearest other
         # object (any kind, by centroid) is farthest away
-        others = np.array([o.centroid for o in scene.objects], dtype=np.float64)
-        gaps = []
-        for o, c in zip(objs, cents, strict=True):
-            d = np.hypot(others[:, 0] - c[0], others[:, 1] - c[1])
-            mine = np.array([q is o for q in scene.objects])
-            d = d[~mine]
-            gaps.append(float(d.min()) if d.size else 0.0)
-        key = -np.array(gaps, dtype=np.float64)
+        every = np.array([o.centroid for o in scene.objects], dtype=np.float64)
+        d = np.linalg.norm(cents[:, None, :] - every[None, :, :], axis=2)  # (objs, scene)
+        d[np.array([[q is o for q in scene.objects] for o in objs])] = np.inf  # itself
+        gaps = d.min(axis=1)  # a scene of one object: no other, no gap
+        key = -np.where(np.isfinite(gaps), gaps, 0.0)
     elif s.key == "largest":
         key = -np.array([o.area for o in objs], dtype=np.float64)
     elif s.key == "smallest":
