@@ -86,6 +86,12 @@ def train(
         help="OpenCV SLIC's smoothness against the 0-255 gray levels (default: 20; "
         "--superpixels opencv only).",
     ),
+    slic_window: float | None = typer.Option(
+        None,
+        "--slic-window",
+        help="scikit-image SLIC's search half-width in grid steps, in (0, 2]: 2 is "
+        "scikit-image's own, the default 1.6 scans 0.64 of it (--superpixels skimage only).",
+    ),
     threads: int = typer.Option(
         _D["threads"], "--threads", help="torch CPU threads (1: robust on a busy 2-core machine)."
     ),
@@ -122,7 +128,9 @@ def train(
         alphas=alpha_values,
         threads=threads,
         max_samples=max_samples,
-        superpixels=SuperpixelConfig.for_method(superpixels, slic_iterations, slic_ruler),
+        superpixels=SuperpixelConfig.for_method(
+            superpixels, slic_iterations, slic_ruler, slic_window
+        ),
         model=GPSConfig(
             hidden=hidden,
             layers=layers,

@@ -214,10 +214,14 @@ class PreparedImage:
 
 
 def prepare_image(
-    image: np.ndarray, superpixels: SuperpixelConfig | None = None, pe_dim: int = 8
+    image: np.ndarray,
+    superpixels: SuperpixelConfig | None = None,
+    pe_dim: int = 8,
+    threads: int = 1,
 ) -> PreparedImage:
     """Superpixels, image node features, graph and PE of an RGB uint8 (H, W, 3) image,
-    at the working resolution of ``superpixels`` (see :class:`PreparedImage`)."""
+    at the working resolution of ``superpixels`` (see :class:`PreparedImage`);
+    ``threads`` SLIC row bands at once (the result does not depend on it)."""
     superpixels = superpixels or SuperpixelConfig()
     t0 = time.perf_counter()
     image = np.asarray(image)
@@ -225,7 +229,7 @@ def prepare_image(
         raise RefinementError(f"image must be (H, W, 3) with H, W >= 2, got {image.shape}")
     shape = (int(image.shape[0]), int(image.shape[1]))
     gray = grayscale(to_working(image, superpixels.working_shape(shape)))
-    labels = slic_superpixels(gray, superpixels)
+    labels = slic_superpixels(gray, superpixels, threads)
     index = SuperpixelIndex.from_labels(labels)
     t1 = time.perf_counter()
     feats = image_features(index, gray)
@@ -353,7 +357,7 @@ class Refiner:
 
         if threads < 1:
             raise RefinementError(f"threads must be at least 1, got {threads}")
-        # threads: torch intra-op and BLAS threads while preparing and refining
+        # threads: torch intra-op, BLAS and SLIC-band threads while preparing and refining
         if not 0.0 <= centre_weight < 1.0:
             raise RefinementError(f"centre_weight must lie in [0, 1), got {centre_weight}")
         self.threads = threads
@@ -377,7 +381,7 @@ class Refiner:
         """Load a weights file written by ``c2fspace refiner train``, or shipped weights by
         name (:func:`resolve_weights`: None or ``"default"``, ``"fast"``).
 
-        ``kwargs`` go to the constructor (``threads``: torch and BLAS threads of
+        ``kwargs`` go to the constructor (``threads``: torch, BLAS and SLIC-band threads of
         the inference, default 1; ``centre_weight``).
         """
         import torch
@@ -446,7 +450,9 @@ class Refiner:
     def _prepare_new(self, key: str, image: np.ndarray) -> PreparedImage:
         try:
             with inference_threads(self.threads):
-                prepared = prepare_image(image, self.spec.superpixels, self.spec.model.pe_dim)
+                prepared = prepare_image(
+                    image, self.spec.superpixels, self.spec.model.pe_dim, self.threads
+                )
             with self._lock:
                 self._cache[key] = prepared
                 while len(self._cache) > _CACHE_SIZE:

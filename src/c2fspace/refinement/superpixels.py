@@ -1,8 +1,10 @@
 """SLIC superpixels on the grayscale image, and the index that reduces pixels to them.
 
 Two SLIC implementations are read (:attr:`SuperpixelConfig.method`):
-scikit-image's ``slic`` (the default, 5 iterations: the shipped ``default``
-weights; a weights file without a ``method`` is read as ``"skimage"``) and
+scikit-image's SLIC (the default, 5 iterations: the shipped ``default``
+weights; a weights file without a ``method`` is read as ``"skimage"``), run by
+:mod:`.slic_bands` with scikit-image's kernel and a search window of
+:attr:`SuperpixelConfig.window` grid steps, and
 OpenCV's ``ximgproc`` SLIC (2 iterations: the shipped ``fast`` weights, a
 labelling in a fraction of the time whose best fit of the ground truth is 0.03
 IoU lower). The weights file records which one, and the refiner uses the one
@@ -69,6 +71,11 @@ class SuperpixelConfig:
         ruler: OpenCV SLIC's smoothness (spatial weight against the 0-255 gray
             difference; ``method="opencv"`` only). 20 adheres to object outlines
             on table images better than 10 (oracle IoU 0.836 against 0.788).
+        window: scikit-image SLIC's search half-width in grid steps
+            (``method="skimage"`` only; :mod:`.slic_bands`): 2.0 is
+            scikit-image's own, and a weights file without the field was
+            trained with it; 1.6 scans 0.64 of the pixels per centre, and the
+            shipped ``default`` weights give the same benchmark IoU with it.
     """
 
     n_segments: int = REFERENCE_SEGMENTS
@@ -79,6 +86,7 @@ class SuperpixelConfig:
     max_side: int = max(REFERENCE_SHAPE)
     method: str = "skimage"
     ruler: float = 20.0
+    window: float = 1.6
 
     def __post_init__(self) -> None:
         if self.n_segments < 2:
@@ -98,27 +106,38 @@ class SuperpixelConfig:
             )
         if self.ruler <= 0:
             raise RefinementError(f"ruler must be positive, got {self.ruler}")
+        if not 0.0 < self.window <= 2.0:
+            raise RefinementError(f"SLIC window must lie in (0, 2] grid steps, got {self.window}")
 
     @classmethod
     def for_method(
-        cls, method: str, iterations: int | None = None, ruler: float | None = None
+        cls,
+        method: str,
+        iterations: int | None = None,
+        ruler: float | None = None,
+        window: float | None = None,
     ) -> SuperpixelConfig:
         """The settings of ``method``'s shipped weights (scikit-image: 5 iterations,
-        OpenCV: 2), with ``iterations`` (and OpenCV's ``ruler``) instead when given."""
+        OpenCV: 2), with ``iterations`` (and OpenCV's ``ruler``, scikit-image's
+        ``window``) instead when given."""
         preset = {"skimage": 5, "opencv": 2}
         if method not in preset:
             raise RefinementError(
                 f"superpixel method must be one of {', '.join(SUPERPIXEL_METHODS)}, got {method!r}"
             )
         extra = {} if ruler is None else {"ruler": float(ruler)}
+        if window is not None:
+            extra["window"] = float(window)
         return cls(method=method, max_num_iter=iterations or preset[method], **extra)
 
     @classmethod
     def from_dict(cls, d: dict[str, float | str]) -> SuperpixelConfig:
         """The settings a weights file records. A file written before the ``method``
-        field was trained on scikit-image's SLIC and reads as ``method="skimage"``."""
+        field was trained on scikit-image's SLIC and reads as ``method="skimage"``;
+        one written before the ``window`` field, with scikit-image's window (2.0)."""
         d = dict(d)
         d.setdefault("method", "skimage")
+        d.setdefault("window", 2.0)
         return cls(**d)  # type: ignore[arg-type]
 
     def working_shape(self, shape: tuple[int, int]) -> tuple[int, int]:
@@ -165,12 +184,15 @@ def to_working(image: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return cv2.resize(image, (shape[1], shape[0]), interpolation=cv2.INTER_AREA)
 
 
-def slic_superpixels(gray: np.ndarray, config: SuperpixelConfig | None = None) -> np.ndarray:
+def slic_superpixels(
+    gray: np.ndarray, config: SuperpixelConfig | None = None, threads: int = 1
+) -> np.ndarray:
     """SLIC superpixels of a grayscale float (H, W) image in [0, 1].
 
     Returns int32 (H, W) labels ``0 .. N-1``, every label used, each superpixel
     4-connected (SLIC's connectivity enforcement), by the implementation
-    ``config.method`` names.
+    ``config.method`` names. ``threads``: scikit-image SLIC's row bands in
+    parallel (:mod:`.slic_bands`; the labels do not depend on it).
     """
     import cv2
 
@@ -186,7 +208,7 @@ def slic_superpixels(gray: np.ndarray, config: SuperpixelConfig | None = None) -
     if config.method == "opencv":
         labels = _opencv_slic(work, config.segments_for(gray.shape), config)
     else:
-        labels = _skimage_slic(work, config.segments_for(gray.shape), config)
+        labels = _skimage_slic(work, config.segments_for(gray.shape), config, threads)
     if labels.shape != (h, w):
         # nearest neighbour back to (H, W): each working pixel becomes a block,
         # which keeps every superpixel 4-connected
@@ -203,19 +225,23 @@ def slic_superpixels(gray: np.ndarray, config: SuperpixelConfig | None = None) -
     return labels.astype(np.int32, copy=False)
 
 
-def _skimage_slic(work: np.ndarray, n_segments: int, config: SuperpixelConfig) -> np.ndarray:
-    """scikit-image's SLIC of a float (h, w) image in [0, 1]: int (h, w) labels from 0."""
-    from skimage.segmentation import slic
+def _skimage_slic(
+    work: np.ndarray, n_segments: int, config: SuperpixelConfig, threads: int = 1
+) -> np.ndarray:
+    """scikit-image's SLIC of a float (h, w) image in [0, 1] with ``config.window``,
+    in ``threads`` row bands: int (h, w) labels from 0. The gray goes in as
+    float64: the kernel runs 13 % faster on it than on float32 (92 against 105
+    ms at 640x480, window 1.6), and the benchmark IoU is the same."""
+    from c2fspace.refinement.slic_bands import banded_slic
 
-    return slic(
-        work,
-        n_segments=n_segments,
-        compactness=config.compactness,
-        max_num_iter=config.max_num_iter,
+    return banded_slic(
+        np.asarray(work, dtype=np.float64),
+        n_segments,
+        config.compactness,
+        config.max_num_iter,
+        window=config.window,
+        threads=threads,
         sigma=config.sigma,
-        channel_axis=None,
-        start_label=0,
-        enforce_connectivity=True,
     )
 
 

@@ -137,10 +137,14 @@ def save_inputs(path: Path, inputs: Sequence[tuple[np.ndarray, CoarseRegion]]) -
 class _Probe:
     """One tree's :func:`.speed_probe.serve` process: a command in, a JSON line out."""
 
-    def __init__(self, inputs: Path, src: Path, weights: Path | None) -> None:
+    def __init__(
+        self, inputs: Path, src: Path, weights: Path | None, threads: int | None = None
+    ) -> None:
         cmd = [sys.executable, speed_probe.__file__, str(inputs), "--serve"]
         if weights is not None:
             cmd += ["--weights", str(weights)]
+        if threads is not None:
+            cmd += ["--threads", str(threads)]
         env = dict(os.environ, PYTHONPATH=str(src))
         self.src = src
         self.proc = subprocess.Popen(
@@ -181,6 +185,7 @@ def speed_report(
     against: Sequence[Path] = (),
     rounds: int = 1,
     seed: int = 0,
+    threads: int | None = None,
 ) -> dict[str, Any]:
     """Cold and warm stage medians per size for this tree and each tree in ``against``.
 
@@ -198,6 +203,8 @@ def speed_report(
             comparison with an older checkout is of what each ships.
         against: ``src`` directories of other checkouts to time the same way.
         rounds: passes over the images (each image's cold and warm runs per pass).
+        threads: this tree's refiner threads (torch, BLAS and SLIC bands; default 1);
+            the trees of ``against`` run their own default.
 
     Returns ``{"trees": {name: {"WxH": {...}}}, "speedup": {...}, ...}`` with
     ``this`` the current tree; per size: the median cold and warm seconds per
@@ -222,7 +229,12 @@ def speed_report(
     with tempfile.TemporaryDirectory() as tmp:
         saved = save_inputs(Path(tmp) / "inputs.npz", inputs)
         probes = {
-            name: _Probe(saved, src, weights if name == "this" else None)
+            name: _Probe(
+                saved,
+                src,
+                weights if name == "this" else None,
+                threads if name == "this" else None,
+            )
             for name, src in srcs.items()
         }
         try:

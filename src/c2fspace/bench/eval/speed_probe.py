@@ -155,12 +155,13 @@ def _mem(refiner: Any, image: np.ndarray, coarse: Any) -> float:
         tracemalloc.stop()
 
 
-def serve(inputs: Path, weights: Path | None = None) -> None:
+def serve(inputs: Path, weights: Path | None = None, threads: int | None = None) -> None:
     """Answer timing commands on stdin, one JSON line each on stdout.
 
     Commands: ``cold KEY``, ``warm KEY``, ``mem KEY`` (one refinement of image
     ``imgKEY``: its stage seconds, or its peak traced MB), ``rss`` (the process's
     peak RSS, MB), ``quit``. Lets a driver alternate two trees image by image.
+    ``threads``: the refiner's inference threads (default: its own default).
     """
     import sys
 
@@ -169,7 +170,8 @@ def serve(inputs: Path, weights: Path | None = None) -> None:
     from c2fspace.refinement import Refiner
 
     torch.set_num_threads(1)
-    refiner = Refiner.load(weights) if weights else Refiner.load()
+    kwargs = {} if threads is None else {"threads": threads}
+    refiner = Refiner.load(weights, **kwargs) if weights else Refiner.load(**kwargs)
     data = np.load(inputs)
     pairs: dict[str, Any] = {}
     for key in (k for k in data.files if k.startswith("img")):
@@ -194,9 +196,10 @@ def main() -> None:
     parser.add_argument("out", type=Path, nargs="?")
     parser.add_argument("--weights", type=Path, default=None)
     parser.add_argument("--serve", action="store_true", help="answer commands on stdin")
+    parser.add_argument("--threads", type=int, default=None, help="the refiner's threads")
     args = parser.parse_args()
     if args.serve:
-        serve(args.inputs, args.weights)
+        serve(args.inputs, args.weights, args.threads)
         return
     if args.out is None:
         parser.error("OUT is needed without --serve")

@@ -48,6 +48,12 @@ def speed(
         "on the same images (repeatable).",
     ),
     rounds: int = typer.Option(1, "--rounds", help="Alternating rounds per tree."),
+    threads: int | None = typer.Option(
+        None,
+        "--threads",
+        help="This tree's refiner threads: torch, BLAS and SLIC row bands (default 1; "
+        "--against trees run their own default).",
+    ),
     vlm_latency: float | None = typer.Option(
         None,
         "--vlm-latency",
@@ -63,6 +69,8 @@ def speed(
 
     if n < 1 or rounds < 1:
         raise ConfigError("--n and --rounds must be at least 1")
+    if threads is not None and threads < 1:
+        raise ConfigError(f"--threads must be at least 1, got {threads}")
     if vlm_latency is not None:
         from c2fspace.bench.eval.throughput import throughput_table, vlm_throughput
 
@@ -76,7 +84,13 @@ def speed(
         from c2fspace.bench.eval.speed import speed_report, speed_table
 
         report = speed_report(
-            _sizes(sizes), n=n, data=data, weights=weights, against=against, rounds=rounds
+            _sizes(sizes),
+            n=n,
+            data=data,
+            weights=weights,
+            against=against,
+            rounds=rounds,
+            threads=threads,
         )
         table = speed_table(report)
     typer.echo(table, err=True)  # the table for people, the JSON on stdout for tools
