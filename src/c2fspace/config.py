@@ -51,11 +51,15 @@ class RefinerConfig:
         weights: a refiner weights file; ``None`` loads the weights shipped in the package.
         threads: torch and BLAS threads of the refiner's inference (1: one ~500-node
             graph gains nothing from more, and spinning threads slow the work around it).
+        processes: 0 refines in this process; N >= 1 in N worker processes
+            (:class:`~c2fspace.refinement.pool.RefinerPool`), off this process's GIL,
+            for many instructions grounded at once from threads.
     """
 
     enabled: bool = True
     weights: Path | None = None
     threads: int = 1
+    processes: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -63,6 +67,14 @@ class RefinerConfig:
         if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
             raise ConfigError(
                 f"RefinerConfig.threads must be an integer >= 1, got {self.threads!r}"
+            )
+        if (
+            isinstance(self.processes, bool)
+            or not isinstance(self.processes, int)
+            or self.processes < 0
+        ):
+            raise ConfigError(
+                f"RefinerConfig.processes must be an integer >= 0, got {self.processes!r}"
             )
         if self.weights is not None:
             if not isinstance(self.weights, str | os.PathLike):
@@ -116,6 +128,7 @@ class GrounderConfig:
             "refiner": {
                 "enabled": self.refiner.enabled,
                 "weights": None if self.refiner.weights is None else str(self.refiner.weights),
+                "processes": self.refiner.processes,
             },
         }
 

@@ -163,8 +163,14 @@ class Grounder:
     ) -> Grounder:
         """A grounder around any ``ReasoningBackend`` with the given loop and refiner settings."""
         refiner = RefinerConfig() if refiner is None else refiner
-        fine = None
-        if refiner.enabled:
+        fine: Any = None
+        if refiner.enabled and refiner.processes:
+            from c2fspace.refinement.pool import RefinerPool
+
+            fine = RefinerPool(
+                refiner.weights, threads=refiner.threads, processes=refiner.processes
+            )
+        elif refiner.enabled:
             from c2fspace.refinement import Refiner
 
             fine = Refiner.load(refiner.weights, threads=refiner.threads)

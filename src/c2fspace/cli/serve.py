@@ -43,6 +43,12 @@ def serve(
         RefinerConfig.enabled, "--refine/--no-refine", help="Run the superpixel refiner."
     ),
     weights: Path | None = options.weights_option(),
+    refine_processes: int = typer.Option(
+        RefinerConfig.processes,
+        "--refine-processes",
+        help="Refine in this many worker processes, off the server's GIL (0: in the server "
+        "process; each worker loads torch and the weights).",
+    ),
     workers: int = typer.Option(ServeSettings.workers, "--workers", help="Grounding threads."),
     queue: int = typer.Option(
         ServeSettings.queue, "--queue", help="Requests that may wait for a worker (then 503)."
@@ -74,6 +80,7 @@ def serve(
 ) -> None:
     """Serve the grounding API (/v1/ground, /v1/ground_many, /v1/info, /healthz, /docs) and
     the web page (/) until Ctrl-C."""
+    import dataclasses
     import os
 
     from c2fspace.cli.ground import grounder_config
@@ -82,6 +89,10 @@ def serve(
     config = grounder_config(
         reasoner, model, base_url, cache_dir, coordinate_frame, max_iterations, refine, weights
     )
+    if refine_processes:
+        config = dataclasses.replace(
+            config, refiner=dataclasses.replace(config.refiner, processes=refine_processes)
+        )
     settings = ServeSettings(
         host=host,
         port=port,

@@ -34,6 +34,11 @@ def _blas() -> Any:
         except ImportError:  # an optional speed-up: the limit on torch still applies
             _CONTROLLER = False
         else:
+            # the controller sees only the libraries loaded when it is made: load
+            # scipy's OpenBLAS (ARPACK and SuperLU in the PE) first, or its worker
+            # thread spins beside every refinement (measured: a third of a core)
+            import scipy.sparse.linalg  # noqa: F401
+
             _CONTROLLER = ThreadpoolController()
     return _CONTROLLER or None
 

@@ -326,8 +326,9 @@ def _perception_available(settings: ServeSettings, grounder: Any) -> bool:
 
 def _weights_path(refiner: Any) -> Path | None:
     from c2fspace.refinement import Refiner
+    from c2fspace.refinement.pool import RefinerPool
 
-    return refiner.weights if isinstance(refiner, Refiner) else None
+    return refiner.weights if isinstance(refiner, Refiner | RefinerPool) else None
 
 
 def _weights_sha256(grounder: Any) -> str | None:

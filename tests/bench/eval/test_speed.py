@@ -91,3 +91,18 @@ def test_speed_command_rejects_a_bad_size(capsys):
 
     assert main(["bench", "speed", "--sizes", "640by480"]) != 0
     assert "--sizes" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["--vlm-latency", "0.1", "--refine-processes", "-1"], "--refine-processes"),
+        (["--threads", "0"], "--threads"),
+    ],
+)
+def test_speed_command_rejects_bad_thread_and_process_counts(args, named, capsys):
+    from c2fspace.cli import main
+
+    assert main(["bench", "speed", *args]) != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and named in err[0]

@@ -68,11 +68,12 @@ def vlm_throughput(
     latency: float = 0.5,
     workers: Sequence[int] = DEFAULT_WORKERS,
     data: Path | None = None,
-    per_worker: int = 2,
+    per_worker: int = 6,
     minimum: int = 4,
     weights: Path | None = None,
     make_grounder: Callable[[str], Any] | None = None,
     seed: int = 0,
+    processes: int = 0,
 ) -> dict[str, Any]:
     """Samples per second at each worker count, against a ``latency``-second server.
 
@@ -83,6 +84,8 @@ def vlm_throughput(
         per_worker, minimum: each run grounds ``max(minimum, per_worker * w)`` samples.
         weights: refiner weights (default: the shipped ones).
         make_grounder: ``base_url -> Grounder`` (default: ``Grounder.from_vlm``).
+        processes: the default grounder's refiner worker processes
+            (``RefinerConfig.processes``; 0 refines in this process).
 
     Returns a JSON-safe dict: per worker count the samples, wall seconds,
     throughput, the fraction of linear, the validator requests and how many
@@ -93,12 +96,13 @@ def vlm_throughput(
     counts = {w: max(minimum, per_worker * w) for w in workers}
     items = _items(data, max(counts.values()), seed)
     if make_grounder is None:
+        from c2fspace.config import GrounderConfig, RefinerConfig, vlm_config
         from c2fspace.pipeline import Grounder
 
         def make_grounder(base_url: str) -> Any:
-            return Grounder.from_vlm(
-                "scripted-vlm", base_url=base_url, api_key="scripted", weights=weights
-            )
+            backend = vlm_config(model="scripted-vlm", base_url=base_url, api_key="scripted")
+            refiner = RefinerConfig(weights=weights, processes=processes)
+            return Grounder.from_config(GrounderConfig(backend=backend, refiner=refiner))
 
     runs: dict[str, Any] = {}
     with ScriptedServerProcess(latency=latency) as server:
@@ -137,7 +141,12 @@ def vlm_throughput(
     base = one["throughput"] / one["workers"]
     for run in runs.values():
         run["fraction_of_linear"] = round(run["throughput"] / (base * run["workers"]), 3)
-    return {"latency_seconds": latency, "data": str(data) if data else None, "runs": runs}
+    return {
+        "latency_seconds": latency,
+        "data": str(data) if data else None,
+        "refine_processes": processes,
+        "runs": runs,
+    }
 
 
 def throughput_table(report: dict[str, Any]) -> str:
@@ -146,7 +155,9 @@ def throughput_table(report: dict[str, Any]) -> str:
         "workers  samples  wall s  samples/s  of linear  validator reqs  overlapping"
         "  rounds overlapped"
     )
-    lines = [f"VLM latency {report['latency_seconds']} s", head]
+    where = report.get("refine_processes") or 0
+    fine = f"refining in {where} worker processes" if where else "refining in this process"
+    lines = [f"VLM latency {report['latency_seconds']} s, {fine}", head]
     for run in report["runs"].values():
         lines.append(
             f"{run['workers']:>7}  {run['samples']:>7}  {run['wall_seconds']:>6.2f}  "

@@ -61,6 +61,12 @@ def speed(
         "OpenAI-compatible server answering after this many seconds.",
     ),
     workers: str = typer.Option("1,4,16", "--workers", help="Worker counts for --vlm-latency."),
+    refine_processes: int = typer.Option(
+        0,
+        "--refine-processes",
+        help="With --vlm-latency: refine in this many worker processes, off the client's "
+        "GIL (0: in the client process).",
+    ),
     out: Path | None = typer.Option(None, "--out", help="Also write the JSON report here."),
 ) -> None:
     """Time the fine stage cold (uncached) and warm (image prepared) per stage and size, with
@@ -78,7 +84,11 @@ def speed(
             counts = [int(v) for v in workers.split(",")]
         except ValueError:
             raise ConfigError(f"--workers wants integers such as 1,4,16, got {workers!r}") from None
-        report = vlm_throughput(vlm_latency, counts, data=data, weights=weights)
+        if refine_processes < 0:
+            raise ConfigError(f"--refine-processes must be at least 0, got {refine_processes}")
+        report = vlm_throughput(
+            vlm_latency, counts, data=data, weights=weights, processes=refine_processes
+        )
         table = throughput_table(report)
     else:
         from c2fspace.bench.eval.speed import speed_report, speed_table
