@@ -115,7 +115,11 @@ def test_the_window_scans_fewer_pixels(monkeypatch):
     gray = _scene(5, (480, 640))
     banded_slic(gray, 500, 0.1, 2, window=2.0)
     banded_slic(gray, 500, 0.1, 2, window=1.6)
-    assert seen == [25, 25, 20, 20]  # +-50 px, then +-40 px at a 25 px grid
+    # one call per run on one thread: +-50 px, then +-40 px at a 25 px grid
+    assert seen == [25, 20]
+    seen.clear()
+    banded_slic(gray, 500, 0.1, 2, window=1.6, threads=2)  # bands: a call per band and iteration
+    assert seen == [20] * 4
 
 
 def test_a_centre_left_without_pixels_does_not_break_the_run():
@@ -163,3 +167,21 @@ def test_the_config_carries_the_window_and_old_files_read_as_scikit_image_s():
     a = slic_superpixels(gray, SuperpixelConfig(n_segments=500, window=1.6))
     b = slic_superpixels(gray, SuperpixelConfig(n_segments=500, window=1.6), threads=2)
     np.testing.assert_array_equal(a, b)
+
+
+def test_one_kernel_call_and_the_iteration_loop_give_the_same_labels(monkeypatch):
+    """One thread runs every iteration in one kernel call; the loop (the bands'
+    path, and the fallback when a pixel is left without a centre) must agree."""
+    gray = _scene(9, (480, 640))
+    calls: list[int] = []
+    real = slic_bands._whole_image
+
+    def counted(*args):
+        calls.append(1)
+        return real(*args)
+
+    monkeypatch.setattr(slic_bands, "_whole_image", counted)
+    one_call = banded_slic(gray, 500, 0.1, 5, window=1.6)
+    assert calls == [1]
+    monkeypatch.setattr(slic_bands, "_whole_image", lambda *args: None)
+    np.testing.assert_array_equal(banded_slic(gray, 500, 0.1, 5, window=1.6), one_call)

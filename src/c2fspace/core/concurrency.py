@@ -17,7 +17,7 @@ from typing import Generic, TypeVar
 
 from c2fspace.core.errors import ReasoningError
 
-__all__ = ["Outcome", "map_bounded", "DEFAULT_MAX_WORKERS"]
+__all__ = ["Outcome", "map_bounded", "DEFAULT_MAX_WORKERS", "die_with_parent"]
 
 A = TypeVar("A")
 R = TypeVar("R")
@@ -115,3 +115,32 @@ def _progress(description: str | None, total: int):  # -> (Progress, task id) | 
     task = progress.add_task(description, total=total)
     progress.start()
     return progress, task
+
+
+def die_with_parent(parent: int) -> None:
+    """Pool initializer: end this worker process when its parent dies, even by
+    ``kill -9`` (Linux: ``PR_SET_PDEATHSIG``; elsewhere a thread watching the parent)."""
+    import os
+    import signal
+    import sys
+    import threading
+    import time
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()

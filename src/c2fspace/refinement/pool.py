@@ -50,7 +50,7 @@ def _start(weights: str | None, threads: int, parent: int) -> None:
     import torch
     from threadpoolctl import threadpool_limits
 
-    from c2fspace.bench.data.outdir import die_with_parent
+    from c2fspace.core.concurrency import die_with_parent
     from c2fspace.refinement.refiner import Refiner
 
     die_with_parent(parent)

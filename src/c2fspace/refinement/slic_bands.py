@@ -323,6 +323,16 @@ def banded_slic(
     grid = _grid_step(h, w, n)[0]
     half = max(1, int(round(window * grid / 2)))
     bands = _bands(h, w, half, threads)
+    size = h * w / n
+    whole = _whole_image(kernel, image, seg, half, step, max_num_iter) if len(bands) == 1 else None
+    if whole is not None:
+        out = connect(
+            whole[np.newaxis],
+            int(_MIN_SIZE_FACTOR * size),
+            int(_MAX_SIZE_FACTOR * size),
+            start_label=0,
+        )
+        return np.asarray(out)[0]
     flat = image.ravel()
     labels = np.empty((h, w), np.intp)
     for _ in range(max_num_iter):
@@ -339,7 +349,6 @@ def banded_slic(
             seg = first
         else:
             seg = _update(seg, parts_, labels.ravel(), flat)
-    size = h * w / n
     out = connect(
         labels[np.newaxis],
         int(_MIN_SIZE_FACTOR * size),
@@ -347,6 +356,53 @@ def banded_slic(
         start_label=0,
     )
     return np.asarray(out)[0]
+
+
+def _whole_image(
+    kernel: Callable[..., Any],
+    image: np.ndarray,
+    seg: np.ndarray,
+    half: int,
+    step: float,
+    iterations: int,
+) -> np.ndarray | None:
+    """All iterations in one kernel call on the whole image (1, H, W, 1): intp (H, W)
+    labels, or None when a pixel was left without a centre (the caller then runs
+    the iterations one by one, widening the window where it must).
+
+    The window is set by idle centres that never get a pixel (they turn NaN after
+    the first update and keep an empty window). The kernel runs with a mask of
+    ones: the same labels as without one, but a pixel no window reaches is left
+    out of the centre update (label -1) instead of being counted as centre -1.
+    """
+    h, w = image.shape[1], image.shape[2]
+    n = seg.shape[0]
+    if _grid_step(h, w, n) == (half, half):
+        n_pass = n
+    else:
+        pad, n_pass = _band_plan(h, w, half, n)
+        if pad:
+            return None
+    centres = np.zeros((n_pass, seg.shape[1]), seg.dtype)
+    centres[:n] = seg
+    centres[n:, 1] = -1e9  # idle: an empty window
+    everywhere = np.ones((1, h, w), np.uint8)
+    labels = np.asarray(
+        kernel(
+            image,
+            everywhere,
+            centres,
+            step,
+            iterations,
+            np.ones(3, seg.dtype),
+            False,
+            ignore_color=False,
+            start_label=0,
+        )
+    )
+    if labels.min() < 0:
+        return None
+    return np.ascontiguousarray(labels[0], dtype=np.intp)
 
 
 def _bands(h: int, w: int, half: int, threads: int) -> list[tuple[int, int]]:

@@ -17,6 +17,7 @@ import shutil
 from pathlib import Path
 
 from c2fspace.bench.data.dataset import FORMAT
+from c2fspace.core.concurrency import die_with_parent
 from c2fspace.core.errors import DatasetError
 from c2fspace.core.io import process_alive
 
@@ -86,31 +87,3 @@ def replace_directory(tmp: Path, out: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.replace(tmp, out)
-
-
-def die_with_parent(parent: int) -> None:
-    """Pool initializer: end this worker when the generating process dies, even by
-    ``kill -9`` (Linux: ``PR_SET_PDEATHSIG``; elsewhere a thread watching the parent)."""
-    import signal
-    import sys
-    import threading
-    import time
-
-    if sys.platform.startswith("linux"):
-        import ctypes
-
-        try:
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent:  # the parent died before prctl took effect
-        os._exit(1)
-
-    def watch() -> None:
-        while True:
-            time.sleep(1.0)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
