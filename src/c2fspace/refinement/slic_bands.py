@@ -202,17 +202,7 @@ def _assign_band(
     centres[sel.size :, 1] = -1e9  # idle: an empty window
     idle = _idle_centres(rows, pad, cols, win)  # they cover the padding only
     centres[sel.size : sel.size + idle.shape[0], 1:3] = idle
-    labels = kernel(
-        band,
-        None,
-        centres,
-        step,
-        1,
-        np.ones(3, seg.dtype),
-        False,
-        ignore_color=False,
-        start_label=0,
-    )
+    labels = _run_kernel(kernel, band, None, centres, step, 1)
     table = np.full(n_pass, -1, np.intp)
     table[: sel.size] = sel
     mine = out[r0:r1]
@@ -228,6 +218,32 @@ def _assign_band(
         np.bincount(flat, minlength=n).astype(np.float64),
         np.bincount(flat, ys, minlength=n) + r0 * np.bincount(flat, minlength=n),
         np.bincount(flat, xs, minlength=n),
+    )
+
+
+def _run_kernel(
+    kernel: Callable[..., Any],
+    image: np.ndarray,
+    mask: np.ndarray | None,
+    centres: np.ndarray,
+    step: float,
+    iterations: int,
+) -> np.ndarray:
+    """scikit-image's kernel on ``image`` (1, h, w, 1) with ``centres`` (k, 4), moved in
+    place: intp (1, h, w) labels (plain SLIC: unit spacing, no SLIC-zero)."""
+    spacing = np.ones(3, centres.dtype)
+    return np.asarray(
+        kernel(
+            image,
+            mask,
+            centres,
+            step,
+            iterations,
+            spacing,
+            False,
+            ignore_color=False,
+            start_label=0,
+        )
     )
 
 
@@ -387,19 +403,7 @@ def _whole_image(
     centres[:n] = seg
     centres[n:, 1] = -1e9  # idle: an empty window
     everywhere = np.ones((1, h, w), np.uint8)
-    labels = np.asarray(
-        kernel(
-            image,
-            everywhere,
-            centres,
-            step,
-            iterations,
-            np.ones(3, seg.dtype),
-            False,
-            ignore_color=False,
-            start_label=0,
-        )
-    )
+    labels = _run_kernel(kernel, image, everywhere, centres, step, iterations)
     if labels.min() < 0:
         return None
     return np.ascontiguousarray(labels[0], dtype=np.intp)
