@@ -6,8 +6,9 @@ window covers it, then moves every centre to the mean of its pixels. Its
 window is +-2 grid steps (a 4S x 4S square for a grid step S), and that scan is
 most of the fine stage's cold time (about 100 of 150 ms at 640x480).
 
-This module runs scikit-image's own compiled kernel one iteration at a time
-and does the centre update in numpy. That gives two things:
+This module runs scikit-image's own compiled kernel: on one thread all
+iterations in one call, on bands one iteration at a time with the centre
+update in numpy. That gives two things:
 
 * **Bands.** The assignment of a row band of the image depends only on the
   centres whose windows reach it, so the bands are assigned in threads (the
@@ -28,8 +29,10 @@ labels are int (h, w), numbered from 0 in raster order of first appearance
 (scikit-image's connectivity enforcement).
 
 The kernel is scikit-image's private ``_slic_cython``; when the installed
-version lacks it or has another signature, :func:`banded_slic` warns once and
-runs the public ``slic`` (window 2.0, one thread) instead.
+version lacks it, :func:`banded_slic` warns once and runs the public ``slic``
+(window 2.0, one thread) instead. A kernel whose arguments changed fails
+``tests/refinement/test_slic_bands.py``, which compares against the public
+``slic`` bit for bit.
 """
 
 from __future__ import annotations
