@@ -11,9 +11,9 @@ weights once; the caller's thread only sends the image and the ellipses and
 waits, without the GIL.
 
 Measured with ``c2fspace bench speed --vlm-latency 0.5`` on the 2-core
-machine (96 samples at 16 workers): 16 workers reach 0.89 of linear with two
-worker processes and 0.64 refining in the client process; one worker is as
-fast either way (0.58 and 0.59 samples/s).
+machine (96 samples at 16 workers): 16 workers reach 0.91 of linear with two
+worker processes and 0.66 refining in the client process; one worker is as
+fast either way (0.59 and 0.60 samples/s).
 
 Frames: as :meth:`Refiner.refine`: the image uint8 (H, W, 3) RGB, masks bool (H, W)
 indexed ``[y, x]``, the returned :class:`Region`'s probability float32 (H, W), all in
