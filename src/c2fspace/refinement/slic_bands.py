@@ -7,8 +7,8 @@ window is +-2 grid steps (a 4S x 4S square for a grid step S), and that scan is
 most of the fine stage's cold time (about 100 of 150 ms at 640x480).
 
 This module runs scikit-image's own compiled kernel: on one thread all
-iterations in one call, on bands one iteration at a time with the centre
-update in numpy. That gives two things:
+iterations in one call, on bands (or when a pixel would be left without a
+centre) one iteration at a time with the centre update in numpy. That gives two things:
 
 * **Bands.** The assignment of a row band of the image depends only on the
   centres whose windows reach it, so the bands are assigned in threads (the
@@ -175,14 +175,13 @@ def _assign_band(
     half: int,
     step: float,
     out: np.ndarray,
-) -> np.ndarray | tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Write into ``out[r0:r1]`` the centre (index into ``seg``) of each pixel of rows
     [r0, r1) of ``image`` (1, H, W, 1): one assignment step of the kernel with a
     +-2*half window, run on those rows only.
 
-    Returns, for the whole image (one band), the kernel's own updated centres
-    (the shape of ``seg``); for a band, its pixel count and y and x sums per
-    centre, float64 (n,) each (whole numbers: adding the bands' is exact)."""
+    Returns the band's pixel count and y and x sums per centre, float64 (n,) each
+    (whole numbers: adding the bands' is exact)."""
     win = 2 * half
     n = seg.shape[0]
     cy = seg[:, 1]
@@ -190,11 +189,7 @@ def _assign_band(
     # lowest index, as in one pass over all of them); NaN (empty) centres never win
     sel = np.flatnonzero((cy + win + 1 > r0) & (cy - win < r1))
     rows, cols = r1 - r0, image.shape[2]
-    whole = r0 == 0 and r1 == image.shape[1]
-    if whole and _grid_step(rows, cols, sel.size) == (half, half):
-        pad, n_pass = 0, sel.size
-    else:
-        pad, n_pass = _band_plan(rows, cols, half, sel.size)
+    pad, n_pass = _band_plan(rows, cols, half, sel.size)
     band = image[:, r0:r1]
     if pad:
         band = np.concatenate([band, np.zeros((1, pad) + band.shape[2:], band.dtype)], axis=1)
@@ -209,12 +204,7 @@ def _assign_band(
     table = np.full(n_pass, -1, np.intp)
     table[: sel.size] = sel
     mine = out[r0:r1]
-    np.take(table, np.asarray(labels)[0, :rows], out=mine)
-    if whole and not pad:
-        # the kernel moved the centres over the whole image, as scikit-image does
-        updated = np.full_like(seg, np.nan)
-        updated[sel] = centres[: sel.size]
-        return updated
+    np.take(table, labels[0, :rows], out=mine)
     flat = mine.ravel()
     ys, xs = _coordinates(rows, cols)
     return (
@@ -342,19 +332,35 @@ def banded_slic(
     grid = _grid_step(h, w, n)[0]
     half = max(1, int(round(window * grid / 2)))
     bands = _bands(h, w, half, threads)
+    labels = _whole_image(kernel, image, seg, half, step, max_num_iter) if len(bands) == 1 else None
+    if labels is None:
+        labels = _iterate(kernel, image, seg, bands, half, step, max_num_iter)
     size = h * w / n
-    whole = _whole_image(kernel, image, seg, half, step, max_num_iter) if len(bands) == 1 else None
-    if whole is not None:
-        out = connect(
-            whole[np.newaxis],
-            int(_MIN_SIZE_FACTOR * size),
-            int(_MAX_SIZE_FACTOR * size),
-            start_label=0,
-        )
-        return np.asarray(out)[0]
+    out = connect(
+        labels[np.newaxis],
+        int(_MIN_SIZE_FACTOR * size),
+        int(_MAX_SIZE_FACTOR * size),
+        start_label=0,
+    )
+    return np.asarray(out)[0]
+
+
+def _iterate(
+    kernel: Callable[..., Any],
+    image: np.ndarray,
+    seg: np.ndarray,
+    bands: list[tuple[int, int]],
+    half: int,
+    step: float,
+    iterations: int,
+) -> np.ndarray:
+    """The iterations one at a time: each band's assignment (the first band in this
+    thread, the others in the pool), then the centre update in numpy. Returns intp
+    (H, W) labels of the last assignment."""
+    h, w = image.shape[1], image.shape[2]
     flat = image.ravel()
     labels = np.empty((h, w), np.intp)
-    for _ in range(max_num_iter):
+    for _ in range(iterations):
         use = half
         while not _covered(seg, h, w, 2 * use):  # never give the kernel a pixel without a centre
             use *= 2
@@ -363,18 +369,9 @@ def banded_slic(
             for r0, r1 in bands[1:]
         ]
         first = _assign_band(kernel, image, seg, bands[0][0], bands[0][1], use, step, labels)
-        parts_ = [first] + [job.result() for job in jobs]
-        if isinstance(first, np.ndarray):
-            seg = first
-        else:
-            seg = _update(seg, parts_, labels.ravel(), flat)
-    out = connect(
-        labels[np.newaxis],
-        int(_MIN_SIZE_FACTOR * size),
-        int(_MAX_SIZE_FACTOR * size),
-        start_label=0,
-    )
-    return np.asarray(out)[0]
+        sums = [first] + [job.result() for job in jobs]
+        seg = _update(seg, sums, labels.ravel(), flat)
+    return labels
 
 
 def _whole_image(
@@ -396,12 +393,9 @@ def _whole_image(
     """
     h, w = image.shape[1], image.shape[2]
     n = seg.shape[0]
-    if _grid_step(h, w, n) == (half, half):
-        n_pass = n
-    else:
-        pad, n_pass = _band_plan(h, w, half, n)
-        if pad:
-            return None
+    pad, n_pass = _band_plan(h, w, half, n)
+    if pad:
+        return None
     centres = np.zeros((n_pass, seg.shape[1]), seg.dtype)
     centres[:n] = seg
     centres[n:, 1] = -1e9  # idle: an empty window
@@ -421,7 +415,7 @@ def _bands(h: int, w: int, half: int, threads: int) -> list[tuple[int, int]]:
 
 def _update(
     seg: np.ndarray,
-    parts: list[Any],
+    sums: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
     labels: np.ndarray,
     flat: np.ndarray,
 ) -> np.ndarray:
@@ -429,7 +423,7 @@ def _update(
     (z, y, x, gray) of its pixels in the image's float type, the gray summed in
     raster order as the kernel adds (an empty centre becomes NaN)."""
     dtype = seg.dtype
-    counts, ysum, xsum = (np.sum([p[i] for p in parts], axis=0) for i in range(3))
+    counts, ysum, xsum = (np.sum([band[i] for band in sums], axis=0) for i in range(3))
     new = np.zeros_like(seg)
     # y and x sums are whole numbers below 2**24: the same in float32 as in float64
     new[:, 1] = ysum

@@ -230,8 +230,8 @@ def _skimage_slic(
 ) -> np.ndarray:
     """scikit-image's SLIC of a float (h, w) image in [0, 1] with ``config.window``,
     in ``threads`` row bands: int (h, w) labels from 0. The gray goes in as
-    float64: the kernel runs 13 % faster on it than on float32 (92 against 105
-    ms at 640x480, window 1.6), and the benchmark IoU is the same."""
+    float64: SLIC runs faster on it than on float32 (69.9 against 79.0 ms at
+    640x480, window 1.6; docs/model_card.md), and the benchmark IoU is the same."""
     from c2fspace.refinement.slic_bands import banded_slic
 
     return banded_slic(
