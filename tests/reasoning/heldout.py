@@ -9,6 +9,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh [--show]   # the same for fresh_sentences.txt
     python tests/reasoning/heldout.py --fresh-b [--show]  # ... and fresh_sentences_b.txt
     python tests/reasoning/heldout.py --fresh-c [--show]  # ... and fresh_sentences_c.txt
+    python tests/reasoning/heldout.py --fresh-d [--show]  # ... and fresh_sentences_d.txt
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ DATA = Path(__file__).parent / "data" / "heldout_sentences.txt"
 FRESH = Path(__file__).parent / "data" / "fresh_sentences.txt"
 FRESH_B = Path(__file__).parent / "data" / "fresh_sentences_b.txt"
 FRESH_C = Path(__file__).parent / "data" / "fresh_sentences_c.txt"
+FRESH_D = Path(__file__).parent / "data" / "fresh_sentences_d.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -125,7 +127,7 @@ def check(item: Item) -> tuple[bool, str]:
 
 
 def main(argv: list[str]) -> int:
-    named = {"--fresh": FRESH, "--fresh-b": FRESH_B, "--fresh-c": FRESH_C}
+    named = {"--fresh": FRESH, "--fresh-b": FRESH_B, "--fresh-c": FRESH_C, "--fresh-d": FRESH_D}
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
     res = {"odd": [0, 0], "even": [0, 0]}
