@@ -21,8 +21,7 @@ from pathlib import Path
 
 from c2fspace.core.errors import C2FSpaceError
 from c2fspace.core.scene import load_scene
-from c2fspace.reasoning.symbolic import parse_instruction
-from c2fspace.reasoning.symbolic.solver import ground_query
+from c2fspace.reasoning.symbolic.backend import read_in_scene
 
 DATA = Path(__file__).parent / "data" / "heldout_sentences.txt"
 FRESH = Path(__file__).parent / "data" / "fresh_sentences.txt"
@@ -84,7 +83,7 @@ def scene(scene_id: str):
 def program(text: str, scene_id: str) -> frozenset[str]:
     """The grounded program of ``text`` in scene ``scene_id`` (raises on a failed parse)."""
     sc = scene(scene_id)
-    g = ground_query(parse_instruction(text), sc)
+    g, _ = read_in_scene(text, sc)  # as the reasoner reads it (scene nouns, typing slips)
     n_all = len(sc.objects)
 
     def anchor(ref) -> str:

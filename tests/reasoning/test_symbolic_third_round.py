@@ -25,7 +25,7 @@ from c2fspace.reasoning.symbolic.solver import _table_field, ground_query
 sys.path.insert(0, str(Path(__file__).parent))
 
 import peer_tabletop as pt  # noqa: E402
-from heldout import FRESH, FRESH_B, FRESH_C, check, load_items, program  # noqa: E402
+from heldout import FRESH, FRESH_B, FRESH_C, FRESH_D, check, load_items, program  # noqa: E402
 
 # ----------------------------------------------------------------------------- colour
 
@@ -235,10 +235,13 @@ def test_peer_programs_are_read_as_intended() -> None:
 
 #: fresh_sentences.txt lines (1-based among the sentences) that still fail, each for a
 #: reason in docs/symbolic.md
-FRESH_KNOWN_FAILURES = frozenset({67})
+FRESH_KNOWN_FAILURES: frozenset[int] = frozenset()
 FRESH_B_KNOWN_FAILURES: frozenset[int] = frozenset()
-#: batch C measured 65 / 73 when first run (61 before the round); then 72 / 73
-FRESH_C_KNOWN_FAILURES = frozenset({31})
+#: batch C measured 65 / 73 when first run (61 before the round); then 72 / 73, and
+#: 73 / 73 once the harness read sentences as the reasoner does (scene nouns, slips)
+FRESH_C_KNOWN_FAILURES: frozenset[int] = frozenset()
+#: batch D (stop 26) measured 97 / 100 when first run, before that round's changes
+FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
 
 
 @pytest.mark.parametrize(
@@ -247,6 +250,7 @@ FRESH_C_KNOWN_FAILURES = frozenset({31})
         (FRESH, 147, FRESH_KNOWN_FAILURES),
         (FRESH_B, 71, FRESH_B_KNOWN_FAILURES),
         (FRESH_C, 73, FRESH_C_KNOWN_FAILURES),
+        (FRESH_D, 100, FRESH_D_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:

@@ -41,7 +41,7 @@ from c2fspace.reasoning.symbolic.solver import (
 from c2fspace.reasoning.symbolic.spelling import Correction, read_with_spelling
 from c2fspace.reasoning.symbolic.validators import check_physical, check_semantic
 
-__all__ = ["SymbolicBackend", "SymbolicConfig", "analyse_query"]
+__all__ = ["SymbolicBackend", "SymbolicConfig", "analyse_query", "read_in_scene"]
 
 _PHYSICAL_WORDS = ("collid", "overlap", "lie on", "lies on", "on top of an object", "physical")
 
@@ -198,22 +198,32 @@ class SymbolicBackend(BackendBase):
         """
         key = (id(scene), instruction)
         if self._key != key or self._grounding is None or self._grounding.scene is not scene:
-            labels = [o.label for o in scene.objects if o.label]
-
-            def read(text: str) -> Grounding:
-                return ground_query(parse_instruction(text, extra_nouns=labels), scene)
-
-            # a typing slip ("rigth of the trya") is read as the known word one edit
-            # away, only when the sentence as written does not read
-            self._grounding, self._spelling = read_with_spelling(
-                read, instruction, labels, doubtful=lambda g: bool(g.ambiguities())
-            )
+            self._grounding, self._spelling = read_in_scene(instruction, scene)
             self._key = key
         return self._grounding
 
     def _tick(self, t0: float) -> None:
         self._calls += 1
         self._seconds += time.perf_counter() - t0
+
+
+def read_in_scene(instruction: str, scene: Scene) -> tuple[Grounding, tuple[Correction, ...]]:
+    """``instruction`` parsed (the scene's labels as extra nouns) and its references
+    resolved in ``scene``, as the reasoner reads it: a typing slip ("rigth of the
+    trya") is read as the known word one edit away, only when the sentence as
+    written does not read or leaves a reference ambiguous. Returns the grounding
+    and the corrections used.
+
+    Raises:
+        ParseError: the instruction cannot be read.
+        ObjectNotFoundError: it names an object that the scene does not have.
+    """
+    labels = [o.label for o in scene.objects if o.label]
+
+    def read(text: str) -> Grounding:
+        return ground_query(parse_instruction(text, extra_nouns=labels), scene)
+
+    return read_with_spelling(read, instruction, labels, doubtful=lambda g: bool(g.ambiguities()))
 
 
 def analyse_query(g: Grounding) -> InstructionAnalysis:

@@ -59,7 +59,16 @@ class DistanceParser(Cursor):
                         return Distance(factor, (a, a), self.span(start))
                     self.accept("away")
                     if self.accept("from") or self.accept("to"):
-                        b = self.reference()
+                        if self._pronoun():
+                            # "left of the plate, as far as the domino is from it": the
+                            # clause's anchor, read once the clause is (the caller asks again)
+                            b = self._last_anchor()
+                            if b is None:
+                                self.i = start
+                                return None
+                            self.i += self._pronoun()
+                        else:
+                            b = self.reference()
                         return Distance(factor, (a, b), self.span(start))
                     if self.clauses and self.clauses[-1].relation not in ("between", "along"):
                         # "left of the bowl, as far from it as the domino is": from the bowl
@@ -140,9 +149,28 @@ class DistanceParser(Cursor):
         else:
             self.accept("away")
             if self.accept("from") or self.accept("to"):
-                b = self.reference()
+                # "as far from the plate as the domino is from it": from the plate
+                n = self._pronoun()
+                self.i += n
+                b = x if n else self.reference()
         d = Distance(1.0 if factor is None else factor, (a, b), self.span(save))
         return Clause(relation, (x,), d, self.span(start))
+
+    def _last_anchor(self) -> Reference | None:
+        """The anchor of the clause before ("left of the bowl, as far as the domino is
+        from it": the bowl), or None."""
+        if self.clauses and self.clauses[-1].relation not in ("between", "along"):
+            return self.clauses[-1].anchors[0]
+        return None
+
+    def _pronoun(self) -> int:
+        """The length of a pronoun for an object named before ("it", "that one") at
+        the current position, 0 when there is none (position unchanged)."""
+        if self.peek() == "it":
+            return 1
+        if self.peek() in ("that", "this") and self.peek(1) == "one":
+            return 2
+        return 0
 
     def _restated_reference(self) -> None:
         """ "... the distance between A and B past / beyond / from C": C is the object the
@@ -202,8 +230,10 @@ class DistanceParser(Cursor):
                     return (a, a)
                 self.accept("away")
                 if self.accept("from") or self.accept("to"):
-                    b = self.reference(required=False)
+                    n = self._pronoun()
+                    b = self._last_anchor() if n else self.reference(required=False)
                     if b is not None:
+                        self.i += n
                         return (a, b)
             self.i = save
             self.accept("as")

@@ -79,7 +79,10 @@ class ReferenceParser(Cursor):
         every = self.match(EVERYTHING)
         if every is not None:  # "far from everything": every object at once
             self.i += every[1]
-            return Reference("object", plural=True, text=self.span(start))
+            # "everything in the tray", "all the objects near the bowl": those only
+            q = self._relation_qualifier(depth) if allow_qualifier and depth < 3 else None
+            quals = () if q is None else (q,)
+            return Reference("object", qualifiers=quals, plural=True, text=self.span(start))
         self.take(DETERMINERS)
         plural = False
         count: int | None = None
@@ -339,35 +342,44 @@ class ReferenceParser(Cursor):
                 if held:
                     quals.extend(Qualifier("contains", r) for r in held)
                     continue
-                save = self.i
-                negated = self.take(NEG_QUAL_MARKERS) is not None
-                marked = negated or self.take(QUAL_MARKERS) is not None
-                rel = self.match(RELATION_PHRASES)
-                if negated and rel is not None:
-                    # "the cylinder that isn't in the tray": the one outside it
-                    flipped = {"inside": "outside", "outside": "inside"}.get(str(rel[0]))
-                    rel = (flipped, rel[1]) if flipped else None
-                # without "that is", only containment and nearness qualify a noun:
-                # "the mug in the tray", "the block next to the duck"; a bare
-                # direction after a noun ("the bowl to the left of the plate") is
-                # read as the next clause
-                allowed = MARKED_QUALIFIERS if marked else UNMARKED_QUALIFIERS
-                if rel is not None and rel[0] in allowed:
-                    self.i += rel[1]
-                    anchor = self.reference(allow_qualifier=True, required=False, depth=depth + 1)
-                    if anchor is not None and not self._starts_distance():
-                        quals.append(Qualifier(str(rel[0]), anchor))
-                        ref = self._finish(
-                            start, canon, color, attributes, selectors, size, rank, plural, quals
-                        )
-                        return replace(ref, count=count, word=word)
-                self.i = save
+                q = self._relation_qualifier(depth)
+                if q is not None:
+                    quals.append(q)
+                    ref = self._finish(
+                        start, canon, color, attributes, selectors, size, rank, plural, quals
+                    )
+                    return replace(ref, count=count, word=word)
             break
         if proximity is not None:
             self.i = start
             return None
         ref = self._finish(start, canon, color, attributes, selectors, size, rank, plural, quals)
         return replace(ref, count=count, word=word)
+
+    def _relation_qualifier(self, depth: int) -> Qualifier | None:
+        """A relation that narrows the noun before it ("the mug in the tray", "the
+        block that is left of the duck", "the cylinder that isn't in the tray"), or
+        None (position unchanged)."""
+        save = self.i
+        negated = self.take(NEG_QUAL_MARKERS) is not None
+        marked = negated or self.take(QUAL_MARKERS) is not None
+        rel = self.match(RELATION_PHRASES)
+        if negated and rel is not None:
+            # "the cylinder that isn't in the tray": the one outside it
+            flipped = {"inside": "outside", "outside": "inside"}.get(str(rel[0]))
+            rel = (flipped, rel[1]) if flipped else None
+        # without "that is", only containment and nearness qualify a noun:
+        # "the mug in the tray", "the block next to the duck"; a bare
+        # direction after a noun ("the bowl to the left of the plate") is
+        # read as the next clause
+        allowed = MARKED_QUALIFIERS if marked else UNMARKED_QUALIFIERS
+        if rel is not None and rel[0] in allowed:
+            self.i += rel[1]
+            anchor = self.reference(allow_qualifier=True, required=False, depth=depth + 1)
+            if anchor is not None and not self._starts_distance():
+                return Qualifier(str(rel[0]), anchor)
+        self.i = save
+        return None
 
     def _finish(
         self,

@@ -1,0 +1,60 @@
+"""Issue 12, batch D round (stop 26): what the fresh batch D found (data/fresh_sentences_d.txt,
+97 / 100 when first run): a pronoun for the object a distance is measured from, a
+qualifier after "everything", and the harness reading sentences as the reasoner does."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from heldout import program  # noqa: E402
+
+from c2fspace.core.errors import ParseError  # noqa: E402
+from c2fspace.reasoning.symbolic import parse_instruction  # noqa: E402
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 0000: plate 5, domino 7, tray 1
+        ("put it at the same distance from the plate as the domino is from it", "near:5@1(5,7)"),
+        ("put it as far from the plate as the domino is from that one", "near:5@1(5,7)"),
+        ("put it left of the plate, as far as the domino is from it", "left:5@1(5,7)"),
+        ("put it left of the plate, twice as far as the domino is from it", "left:5@2(5,7)"),
+        ("put it left of the plate at the same distance as the domino is from it", "left:5@1(5,7)"),
+        # a named object is still read as named
+        ("put it left of the plate, as far as the domino is from the tray", "left:5@1(1,7)"),
+    ],
+)
+def test_it_after_a_distance_is_the_object_measured_from(text: str, want: str) -> None:
+    assert program(text, "0000") == frozenset({want})
+
+
+def test_a_pronoun_with_nothing_before_it_is_still_an_error() -> None:
+    with pytest.raises(ParseError):
+        parse_instruction("put it as far as the domino is from it")
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 7000: the tray 1 holds the block 4, the cylinder 6 and the ball 8
+        ("put it far away from everything in the tray", "far:4+6+8"),
+        ("put it far from all the things in the tray", "far:4+6+8"),
+        ("put it far from the objects in the tray", "far:4+6+8"),
+        ("put it far from everything", "far:*"),
+        # the orange brick 3 is the only object near the duck 9
+        ("put it far from everything near the duck", "far:3"),
+    ],
+)
+def test_everything_takes_a_qualifier(text: str, want: str) -> None:
+    assert program(text, "7000") == frozenset({want})
+
+
+def test_the_harness_reads_a_typing_slip_as_the_reasoner_does() -> None:
+    # "rigth": one swap from "right"; the reasoner reads it only when the sentence fails
+    assert program("place the block to the rigth of the bowl", "0004") == frozenset({"right:1"})
