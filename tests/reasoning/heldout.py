@@ -10,6 +10,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-b [--show]  # ... and fresh_sentences_b.txt
     python tests/reasoning/heldout.py --fresh-c [--show]  # ... and fresh_sentences_c.txt
     python tests/reasoning/heldout.py --fresh-d [--show]  # ... and fresh_sentences_d.txt
+    python tests/reasoning/heldout.py --fresh-e [--show]  # ... and fresh_sentences_e.txt
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ FRESH = Path(__file__).parent / "data" / "fresh_sentences.txt"
 FRESH_B = Path(__file__).parent / "data" / "fresh_sentences_b.txt"
 FRESH_C = Path(__file__).parent / "data" / "fresh_sentences_c.txt"
 FRESH_D = Path(__file__).parent / "data" / "fresh_sentences_d.txt"
+FRESH_E = Path(__file__).parent / "data" / "fresh_sentences_e.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -126,7 +128,7 @@ def check(item: Item) -> tuple[bool, str]:
 
 
 def main(argv: list[str]) -> int:
-    named = {"--fresh": FRESH, "--fresh-b": FRESH_B, "--fresh-c": FRESH_C, "--fresh-d": FRESH_D}
+    named = {"--fresh": FRESH, "--fresh-b": FRESH_B, "--fresh-c": FRESH_C, "--fresh-d": FRESH_D, "--fresh-e": FRESH_E}
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
     res = {"odd": [0, 0], "even": [0, 0]}
