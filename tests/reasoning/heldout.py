@@ -128,7 +128,13 @@ def check(item: Item) -> tuple[bool, str]:
 
 
 def main(argv: list[str]) -> int:
-    named = {"--fresh": FRESH, "--fresh-b": FRESH_B, "--fresh-c": FRESH_C, "--fresh-d": FRESH_D, "--fresh-e": FRESH_E}
+    named = {
+        "--fresh": FRESH,
+        "--fresh-b": FRESH_B,
+        "--fresh-c": FRESH_C,
+        "--fresh-d": FRESH_D,
+        "--fresh-e": FRESH_E,
+    }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
     res = {"odd": [0, 0], "even": [0, 0]}

@@ -1,6 +1,10 @@
-"""Issue 12, batch D round (stop 26): what the fresh batch D found (data/fresh_sentences_d.txt,
-97 / 100 when first run): a pronoun for the object a distance is measured from, a
-qualifier after "everything", and the harness reading sentences as the reasoner does."""
+"""Issue 12, batches D and E (stop 26): what the fresh batches found
+(data/fresh_sentences_d.txt, 97 / 100 when first run; data/fresh_sentences_e.txt, 65 /
+74): a pronoun for the object a distance is measured from, a qualifier after
+"everything", the harness reading sentences as the reasoner does, a topic or a place
+before the command, a sentence that opens with where another object is seen from the
+moved one, "left of" after a link that ends in "left", "nearer (to) X than Y", and
+"with the two bears on either side"."""
 
 from __future__ import annotations
 
@@ -58,3 +62,43 @@ def test_everything_takes_a_qualifier(text: str, want: str) -> None:
 def test_the_harness_reads_a_typing_slip_as_the_reasoner_does() -> None:
     # "rigth": one swap from "right"; the reasoner reads it only when the sentence fails
     assert program("place the block to the rigth of the bowl", "0004") == frozenset({"right:1"})
+
+
+@pytest.mark.parametrize(
+    ("scene", "text", "want"),
+    [
+        # a place before the command, a topic before it
+        ("0000", "to the right of the domino, please put the cube", {"right:7"}),
+        ("0000", "left of the plate, put it", {"left:5"}),
+        ("0004", "the pink brick, put it above the leftmost ball", {"above:4"}),
+        # where another object is, seen from the moved one
+        ("0010", "the tray should be below it", {"above:1"}),
+        ("0010", "the tray should be to its left", {"right:1"}),
+        ("0010", "the tray should be left of it", {"right:1"}),
+        # "should be left" is a link only when no "of" follows
+        ("0010", "the mug should be left of the tray", {"left:1"}),
+        ("0010", "the mug is left of the tray", {"left:1"}),
+        ("0010", "the mug should be left next to the tray", {"near:1"}),
+        # comparatives with "nearer"
+        ("7003", "put it nearer the plate than the box", {"near:4"}),
+        (
+            "7003",
+            "put it on the right of the box, nearer to the plate than to the box",
+            {"right:1", "near:4"},
+        ),
+        # either side
+        ("0005", "put it with the two bears on both sides of it", {"between:2+3"}),
+        ("0005", "put it so that the teddies are on either side", {"between:2+3"}),
+        ("0005", "place it with the teddies one on each side", {"between:2+3"}),
+        ("0005", "put it so that the block in the bowl is to its right", {"left:4"}),
+    ],
+)
+def test_batch_e_forms(scene: str, text: str, want: set[str]) -> None:
+    assert program(text, scene) == frozenset(want)
+
+
+def test_the_subject_still_moves_when_no_pronoun_follows() -> None:
+    q = parse_instruction("the cup goes to the left of the plate")
+    assert q.target is not None and q.target.noun == "mug"
+    q = parse_instruction("the tray should be below it")
+    assert q.target is None

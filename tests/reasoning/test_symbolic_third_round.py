@@ -25,7 +25,16 @@ from c2fspace.reasoning.symbolic.solver import _table_field, ground_query
 sys.path.insert(0, str(Path(__file__).parent))
 
 import peer_tabletop as pt  # noqa: E402
-from heldout import FRESH, FRESH_B, FRESH_C, FRESH_D, check, load_items, program  # noqa: E402
+from heldout import (  # noqa: E402
+    FRESH,
+    FRESH_B,
+    FRESH_C,
+    FRESH_D,
+    FRESH_E,
+    check,
+    load_items,
+    program,
+)
 
 # ----------------------------------------------------------------------------- colour
 
@@ -242,6 +251,10 @@ FRESH_B_KNOWN_FAILURES: frozenset[int] = frozenset()
 FRESH_C_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: batch D (stop 26) measured 97 / 100 when first run, before that round's changes
 FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
+#: batch E (stop 26) measured 65 / 74 when first run; still failing: 12 (a colour
+#: after a nested object is read as that object's), 41 ("on the side away from the
+#: plate" is read as far from the plate)
+FRESH_E_KNOWN_FAILURES = frozenset({12, 41})
 
 
 @pytest.mark.parametrize(
@@ -251,6 +264,7 @@ FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
         (FRESH_B, 71, FRESH_B_KNOWN_FAILURES),
         (FRESH_C, 73, FRESH_C_KNOWN_FAILURES),
         (FRESH_D, 100, FRESH_D_KNOWN_FAILURES),
+        (FRESH_E, 74, FRESH_E_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:

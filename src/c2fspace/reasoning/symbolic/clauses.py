@@ -14,6 +14,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     INVERSE_LEADS,
     INVERSE_LINKS,
     ITS,
+    LINKS,
     OPPOSITE_END,
     PAST,
     PAST_FROM,
@@ -204,14 +205,64 @@ class ClauseParser(Cursor):
         if self.take(INVERSE_LEADS) is None or self.peek() in ("it", "its", None):
             self.i = save
             return None
+        after_lead = self.i
+        # the object without qualifiers first: "with the two bears on both sides of it"
+        # ("on both sides" is the side, not where the bears are), then with them
+        for qualified in (False, True):
+            self.i = after_lead
+            try:
+                ref = self.reference(allow_qualifier=qualified, required=False)
+            except ParseError:  # not a reference here: not this form
+                ref = None
+            if ref is None or ref.noun == "table":
+                continue
+            self.take(INVERSE_LINKS)
+            clause = self._inverse_side(start, save, ref)
+            if clause is not None:
+                return clause
+        self.i = save
+        return None
+
+    def subject_inverse_clause(self) -> Clause | None:
+        """ "the tray should be below it", "the mug is to its left": a sentence that
+        opens with where another object is *relative to the moved one* (above it: the
+        moved object goes below the tray). None (the cursor unchanged) otherwise."""
+        save = self.i
         try:
-            ref = self.reference(required=False)
-        except ParseError:  # not a reference here: not this form
+            ref = self.reference(allow_qualifier=False, required=False)
+        except ParseError:
             ref = None
         if ref is None or ref.noun == "table":
             self.i = save
             return None
-        self.take(INVERSE_LINKS)
+        if not self.take_link() and self.take(INVERSE_LINKS) is None:
+            self.i = save
+            return None
+        return self._inverse_side(save, save, ref)
+
+    def take_link(self) -> bool:
+        """Read a link after the subject ("goes", "should be", "should be left"); "left"
+        followed by "of" is the relation, not the verb ("the mug should be left of
+        the tray": "should be" is the link)."""
+        m = self.match(LINKS)
+        if m is None:
+            return False
+        n = m[1]
+        if self.t[self.i + n - 1] == "left" and self.peek(n) == "of":
+            shorter = match_phrase(self.t[: self.i + n - 1], self.i, LINKS)
+            if shorter is None:
+                return False
+            n = shorter[1]
+        self.i += n
+        return True
+
+    def _inverse_side(self, start: int, save: int, ref: Reference) -> Clause | None:
+        """After "<lead> X is": "to its left" / "to the left of it", read as the
+        moved object's side of X (the other one); None (the cursor at ``save``)."""
+        if ref.plural and self._either_side():
+            # "with the two bowls on either side of it": between them
+            self.saw_conj = True
+            return Clause("between", (ref,), None, self.span(start))
         relation: str | None = None
         its = self.match(ITS)
         if its is not None:  # "to its left"
@@ -231,6 +282,19 @@ class ClauseParser(Cursor):
         for part in parts[1:]:
             self.extra.append(Clause(INVERSE[part], (ref,), None, text))
         return Clause(INVERSE[parts[0]], (ref,), None, text)
+
+    def _either_side(self) -> bool:
+        """Read "on either side (of it)", "on both sides of it", "one on each side";
+        False with the cursor unchanged when the words are not that."""
+        save = self.i
+        self.accept("one")
+        self.accept("on") or self.accept("at")
+        if self.peek() in ("either", "each", "both") and self.peek(1) in ("side", "sides"):
+            self.i += 2
+            self.accept("of", "it")
+            return True
+        self.i = save
+        return False
 
     def possessive_clause(self, start: int) -> Clause | None:
         """ "on the mug's left (-hand edge)", "at the can's far side", "the box's upper

@@ -41,7 +41,6 @@ from c2fspace.reasoning.symbolic.cursor import (
     FILLERS,
     ITS,
     LENGTH_UNITS,
-    LINKS,
     NEGATIONS,
     POLITE,
     PRONOUNS,
@@ -141,9 +140,15 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             if not self.take(POLITE):
                 break
             wants |= " ".join(self.t[mark : self.i]) in WANTS
-        target = self._command(wants)
         clauses: list[Clause] = []
         conj_before: list[bool] = []
+        # "the tray should be below it": where another object is, seen from the moved one
+        inverse = self.subject_inverse_clause()
+        target = None if inverse is not None else self._command(wants)
+        if inverse is not None:
+            clauses = [inverse, *self.extra]
+            conj_before = [False] + [True] * len(self.extra)
+            self.extra = []
         pending: Distance | None = None
         pending_from: Reference | None = None
         saw_conj = False
@@ -178,9 +183,10 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             if clause is None:
                 if self._skip() or self.take(FILLERS):
                     continue
-                if not clauses and self.peek() in VERBS:
+                if self.peek() in VERBS and (not clauses or target is None):
                     # "in the photo, place the cup ...": the command after some filler;
-                    # "pick up the ball and put it ...": the second verb keeps the object
+                    # "pick up the ball and put it ...": the second verb keeps the object;
+                    # "to the right of the domino, please put the cube": the place first
                     target = self._command(False) or target
                     continue
                 raise self.fail(clauses, target, "expected a spatial relation")
@@ -334,7 +340,11 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             # "the cup goes to the right of the box": the subject is the object to move
             save = self.i
             subject = self.reference(allow_qualifier=False, required=False)
-            if (
+            if subject is not None and self.peek() == "," and self.peek(1) in VERBS:
+                # "the pink brick, put it above the ball": a topic, then the command
+                target = subject
+                self.i += 1
+            elif (
                 subject is not None
                 and self.peek() == ","
                 and match_phrase(self.t, self.i + 1, ITS) is not None
@@ -342,7 +352,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 # "the third object from the right, to its left": the object "its" names
                 self.topic = subject
                 self.i += 1
-            elif subject is not None and (self.take(LINKS) is not None or wants):
+            elif subject is not None and (self.take_link() or wants):
                 # "I want the ball between ...": the wanted object is the one to move
                 target = subject
             elif subject is not None and self._skipped_then_clause():
