@@ -111,6 +111,21 @@ def test_without_objects_and_without_perception_the_error_says_how(monkeypatch):
         grounder.ground(_scene().image, "to the right of the red mug")
 
 
+def test_an_instruction_that_names_no_object_is_grounded_without_perception(monkeypatch):
+    monkeypatch.setitem(sys.modules, "c2fspace.perception", None)  # import fails
+    grounder = Grounder.default(refine=False)
+    image = _scene().image
+    region = grounder.ground(image, "put it in the top left corner of the table")
+    assert any("perception is not available" in w for w in region.warnings)
+    assert region.trace["perception"]["objects"] == [] and region.trace["perception"]["skipped"]
+    ys, xs = np.nonzero(region.mask)
+    h, w = image.shape[:2]
+    assert ys.mean() < h / 2 and xs.mean() < w / 2
+    # an object named still needs its mask
+    with pytest.raises(MissingDependencyError, match="--objects"):
+        grounder.ground(image, "put it in the corner of the table left of the mug")
+
+
 @pytest.mark.parametrize(
     "image, instruction, match",
     [

@@ -354,6 +354,8 @@ class Grounder:
         trace["timings"] = timings
         trace["usage"] = _usage_delta(usage_before, _usage(backend))
         status, warnings = region_status(coarse, mask)
+        if "skipped" in trace.get("perception", {}):
+            warnings = (*warnings, trace["perception"]["note"])
         trace["status"], trace["warnings"] = status, list(warnings)
         return Region(
             probability=probability,
@@ -443,12 +445,30 @@ class Grounder:
             asked = PhraseAnalysis()
         phrases = list(asked.phrases)
         built_here = self.perception is None
-        if built_here:
-            self.perception = _default_perception()
-        detector = self.perception
         try:
+            if built_here:
+                self.perception = _default_perception()
+            detector = self.perception
             result = detector.perceive(img, phrases or None)
         except (PerceptionError, MissingDependencyError) as exc:
+            if asked.objectless:
+                # "in the top left corner of the table": the table is the whole image
+                # (or the workspace), no object is needed to ground it
+                reason = (
+                    str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                )
+                note = (
+                    "perception is not available, and the instruction names no object: "
+                    "grounded without objects (nothing on the table is avoided)"
+                )
+                trace = {
+                    "detector": type(self.perception).__name__ if self.perception else None,
+                    "phrases": phrases,
+                    "objects": [],
+                    "skipped": reason[:300],
+                    "note": note,
+                }
+                return [], trace, asked.analysis
             if not built_here:
                 raise
             raise type(exc)(f"{exc}; {_PERCEPTION_HINT}") from exc

@@ -108,3 +108,22 @@ def test_the_shipped_weights_name_their_superpixel_method():
     assert spec.superpixels.method in ("opencv", "skimage")
     labels = slic_superpixels(grayscale(_table(3, (480, 640))), spec.superpixels)
     assert 350 <= int(labels.max()) + 1 <= 650
+
+
+@pytest.mark.parametrize("method", ["skimage", "opencv"])
+def test_pixel_noise_does_not_collapse_the_superpixels(method):
+    """Uniform noise scatters SLIC's assignment into specks that connectivity merges
+    into one segment; the refiner then has one node and no place to prefer. SLIC is
+    run again on the smoothed gray, so the count stays near the one asked."""
+    from c2fspace.refinement import superpixels as sp
+
+    rng = np.random.default_rng(0)
+    noise = rng.integers(0, 256, (240, 320, 3), dtype=np.uint8)
+    config = SuperpixelConfig.for_method(method)
+    want = config.segments_for((240, 320))
+    labels = slic_superpixels(grayscale(noise), config)
+    assert labels.max() + 1 >= sp.COLLAPSE_SHARE * want
+    # the retry only runs when SLIC collapsed: an ordinary table keeps its labels
+    table = grayscale(_table(3))
+    plain = sp._slic(table, want, config, 1)
+    np.testing.assert_array_equal(slic_superpixels(table, config), plain)

@@ -113,10 +113,14 @@ class PhraseAnalysis:
             depend on the objects (the VLM's is text only); the loop then reuses it
             instead of analysing again. ``None`` when the analysis needs the scene's
             objects (the symbolic reasoner resolves references while analysing).
+        objectless: the instruction was read and places the object by the table or
+            the picture alone ("in the top left corner of the table"): it can be
+            grounded without perception, when perception is not available.
     """
 
     phrases: tuple[str, ...] = ()
     analysis: InstructionAnalysis | None = None
+    objectless: bool = False
 
 
 @runtime_checkable

@@ -20,7 +20,7 @@ so that the graph stays near ``n_segments`` nodes however large the photo.
 from __future__ import annotations
 
 import functools
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -39,6 +39,11 @@ __all__ = [
 
 REFERENCE_SHAPE = (480, 640)
 REFERENCE_SEGMENTS = 500
+#: SLIC has collapsed when it returns fewer than this share of the segments asked
+#: (uniform noise gives one); it is then run again on the gray smoothed by these
+#: sigmas (px), in turn, until it has not. Table images never come near it.
+COLLAPSE_SHARE = 0.25
+COLLAPSE_SIGMAS = (1.0, 2.0)
 #: the SLIC implementations :func:`slic_superpixels` runs
 SUPERPIXEL_METHODS = ("opencv", "skimage")
 
@@ -191,7 +196,9 @@ def slic_superpixels(
 
     Returns int32 (H, W) labels ``0 .. N-1``, every label used, each superpixel
     4-connected (SLIC's connectivity enforcement), by the implementation
-    ``config.method`` names. ``threads``: scikit-image SLIC's row bands in
+    ``config.method`` names. When SLIC collapses on pixel noise (fewer than
+    :data:`COLLAPSE_SHARE` of the segments asked), it runs again on the smoothed
+    gray (:data:`COLLAPSE_SIGMAS`). ``threads``: scikit-image SLIC's row bands in
     parallel (:mod:`.slic_bands`; the labels do not depend on it).
     """
     import cv2
@@ -205,10 +212,15 @@ def slic_superpixels(
     if config.work_scale < 1.0:
         sh, sw = max(2, round(h * config.work_scale)), max(2, round(w * config.work_scale))
         work = cv2.resize(gray, (sw, sh), interpolation=cv2.INTER_AREA)
-    if config.method == "opencv":
-        labels = _opencv_slic(work, config.segments_for(gray.shape), config)
-    else:
-        labels = _skimage_slic(work, config.segments_for(gray.shape), config, threads)
+    want = config.segments_for(gray.shape)
+    labels = _slic(work, want, config, threads)
+    # pixel-level texture or noise ("a carpet", sensor noise) scatters SLIC's
+    # assignment into specks that the connectivity step merges into a few huge
+    # segments (uniform noise: one): smooth the gray first, as SLIC's sigma does
+    for sigma in COLLAPSE_SIGMAS:
+        if int(labels.max()) + 1 >= COLLAPSE_SHARE * want or sigma <= config.sigma:
+            break
+        labels = _slic(work, want, replace(config, sigma=sigma), threads)
     if labels.shape != (h, w):
         # nearest neighbour back to (H, W): each working pixel becomes a block,
         # which keeps every superpixel 4-connected
@@ -223,6 +235,13 @@ def slic_superpixels(
 
         labels, _, _ = relabel_sequential(labels)
     return labels.astype(np.int32, copy=False)
+
+
+def _slic(work: np.ndarray, n_segments: int, config: SuperpixelConfig, threads: int) -> np.ndarray:
+    """Labels of ``work`` (float (h, w) in [0, 1]) by ``config.method``: int (h, w) from 0."""
+    if config.method == "opencv":
+        return _opencv_slic(work, n_segments, config)
+    return _skimage_slic(work, n_segments, config, threads)
 
 
 def _skimage_slic(

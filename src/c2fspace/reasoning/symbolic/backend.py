@@ -101,9 +101,12 @@ class SymbolicBackend(BackendBase):
         class-agnostic, and the loop reports the parse error)."""
         try:
             query, _ = read_with_spelling(parse_instruction, instruction)
-            return PhraseAnalysis(tuple(query.object_phrases()))
         except C2FSpaceError:
             return PhraseAnalysis()
+        refs = [a for c in query.clauses for a in c.anchors]
+        refs += [r for c in query.clauses if c.distance is not None for r in c.distance.between]
+        objectless = bool(refs) and all(r.noun == "table" for r in refs)
+        return PhraseAnalysis(tuple(query.object_phrases()), objectless=objectless)
 
     def propose(self, request: ProposalRequest) -> list[Ellipse]:
         t0 = time.perf_counter()
