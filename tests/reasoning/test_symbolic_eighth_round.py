@@ -102,3 +102,55 @@ def test_the_subject_still_moves_when_no_pronoun_follows() -> None:
     assert q.target is not None and q.target.noun == "mug"
     q = parse_instruction("the tray should be below it")
     assert q.target is None
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # scene-0000 lists "gray tray #1, ..., blue plate #5, ..., white domino #7"
+        ("put it left of tray #1", {"left:1"}),
+        ("put it left of #5", {"left:5"}),
+        ("put it left of object 5", {"left:5"}),
+        ("put it left of number 5", {"left:5"}),
+        ("put it between #5 and #7", {"between:5,7"}),
+        ("left of the white domino #7", {"left:7"}),
+        ("put it left of the container #1", {"left:1"}),
+        ("put it 2 cm left of #5", {"left:5"}),
+        # a number that is a factor is not an id
+        (
+            "put it left of the block 3 times the distance between the plate and the tray",
+            {"left:8@3(1,5)"},
+        ),
+    ],
+)
+def test_objects_by_the_ids_the_scene_lists(text: str, want: set[str]) -> None:
+    assert program(text, "0000") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("text", "why"),
+    [
+        ("put it left of #12", "no object #12"),
+        ("put it left of the plate #1", "#1 is gray tray #1, not a plate"),
+        ("put it left of the red tray #1", "not red"),
+    ],
+)
+def test_an_id_that_does_not_fit_is_an_error_that_says_why(text: str, why: str) -> None:
+    from c2fspace.core.errors import ObjectNotFoundError
+
+    with pytest.raises(ObjectNotFoundError, match=why):
+        program(text, "0000")
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        ("Put it to the left of the tray (the grey one)", {"left:1"}),
+        ("put it to the left of the plate (the blue one), please", {"left:5"}),
+        ("put it left of the tray - the grey one", {"left:1"}),
+        ("put it left of the cylinder, the green one, and above the plate", {"left:4", "above:5"}),
+        ("put it to the lefthand side of the plate", {"left:5"}),
+    ],
+)
+def test_a_one_phrase_after_an_object_narrows_it(text: str, want: set[str]) -> None:
+    assert program(text, "0000") == frozenset(want)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.cursor import (
     BARE_DIRECTIONS,
@@ -283,6 +285,28 @@ class ClauseParser(Cursor):
             self.extra.append(Clause(INVERSE[part], (ref,), None, text))
         return Clause(INVERSE[parts[0]], (ref,), None, text)
 
+    def _apposition(self, ref: Reference) -> Reference | None:
+        """ "the tray (the grey one)", "the plate, the blue one", "the block - the one on
+        the left": ``ref`` narrowed by a "one" phrase right after it (brackets and
+        dashes are dropped by the tokeniser); None (the cursor unchanged) otherwise."""
+        save = self.i
+        self.accept(",")
+        try:
+            one = self.reference(required=False)
+        except ParseError:
+            one = None
+        if one is None or one.noun != "object" or one.word != "one" or ref.noun == "table":
+            self.i = save
+            return None
+        return replace(
+            ref,
+            color=one.color or ref.color,
+            attributes=ref.attributes + one.attributes,
+            selectors=ref.selectors + one.selectors,
+            qualifiers=ref.qualifiers + one.qualifiers,
+            text=f"{ref.text} ({one.text})",
+        )
+
     def _either_side(self) -> bool:
         """Read "on either side (of it)", "on both sides of it", "one on each side";
         False with the cursor unchanged when the words are not that."""
@@ -449,6 +473,10 @@ class ClauseParser(Cursor):
         anchors_list = [first] if pair is None else list(pair)
         while True:
             mark = self.i
+            same = self._apposition(anchors_list[-1])
+            if same is not None:  # "the tray (the grey one)": the same object, said again
+                anchors_list[-1] = same
+                continue
             if self.accept("and") or self.accept("or") or self.accept(","):
                 self.accept("also")
                 if self.match(RELATION_PHRASES) or self.match(ALONG_PHRASES):

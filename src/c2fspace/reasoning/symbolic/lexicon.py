@@ -72,8 +72,8 @@ def _fold(text: str) -> str:
 
 
 def tokenize(text: str) -> list[str]:
-    """Lower-case word tokens, numbers (``1.5``) and commas (a semicolon is a comma);
-    other punctuation dropped.
+    """Lower-case word tokens, numbers (``1.5``), object ids (``#5``) and commas (a
+    semicolon is a comma); other punctuation dropped.
 
     Everyday forms are rewritten first into the grammar's (:mod:`.paraphrases`:
     "left-most" → "leftmost", "southwest" → "south west", "2x" → "2 times",
@@ -89,7 +89,8 @@ def _tokens(text: str) -> tuple[str, ...]:
     from c2fspace.reasoning.symbolic.paraphrases import rewrite
 
     t = rewrite(_fold(text).lower())
-    return tuple(re.findall(r"\d+(?:\.\d+)?|[a-z]+|,", t))
+    # "#5": an object id as the scene's listings write it (a token of its own)
+    return tuple(re.findall(r"#\d+|\d+(?:\.\d+)?|[a-z]+|,", t))
 
 
 def phrase_table(entries: Iterable[tuple[str, object]]) -> dict[tuple[str, ...], object]:

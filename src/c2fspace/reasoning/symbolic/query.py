@@ -99,6 +99,8 @@ class Reference:
         word: the noun as written ("cube" for the canonical "block"); a hint to the
             resolver (a scene label that is the very word wins over its synonyms), not
             part of the program.
+        object_id: the scene object's id when the phrase gave it ("tray #1", "#5",
+            "object 5": the ids the scene's listings and error messages show).
     """
 
     noun: str
@@ -110,6 +112,7 @@ class Reference:
     text: str = ""
     count: int | None = None
     word: str = field(default="", compare=False)
+    object_id: int | None = None
 
     def __post_init__(self) -> None:
         if not self.noun:
@@ -119,6 +122,8 @@ class Reference:
         d: dict[str, Any] = {"noun": self.noun}
         if self.color:
             d["color"] = self.color
+        if self.object_id is not None:
+            d["object_id"] = self.object_id
         if self.attributes:
             d["attributes"] = list(self.attributes)
         if self.selectors:

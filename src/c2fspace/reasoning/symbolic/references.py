@@ -19,6 +19,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     IMAGE_SIDES,
     IMAGE_WORDS,
     IN_IMAGE,
+    LENGTH_UNITS,
     MARKED_QUALIFIERS,
     NEG_QUAL_MARKERS,
     OPPOSITE,
@@ -77,6 +78,9 @@ class ReferenceParser(Cursor):
     def _reference(self, allow_qualifier: bool, depth: int, bare_open: bool) -> Reference | None:
         start = self.i
         every = self.match(EVERYTHING)
+        ident = self._object_id()
+        if ident is not None:  # "#5": the object the scene lists as #5
+            return Reference("object", text=self.span(start), object_id=ident)
         if every is not None:  # "far from everything": every object at once
             self.i += every[1]
             # "everything in the tray", "all the objects near the bowl": those only
@@ -217,6 +221,8 @@ class ReferenceParser(Cursor):
         if self.peek() in GENERIC_HEADS and self._noun_at(self.i + 1) is None:
             self.i += 1  # "the duck toy", "the mug object"
             word = ""  # "the cube(-like) thing": of the cube's kind, not the very label
+        # "the tray #1", "object 5": the id the scene lists it by
+        object_id = self._object_id(after_noun=canon == "object" and n == 1 and not plural)
         noun_end = self.i
         plural = plural or is_plural
         quals: list[Qualifier] = []
@@ -354,7 +360,26 @@ class ReferenceParser(Cursor):
             self.i = start
             return None
         ref = self._finish(start, canon, color, attributes, selectors, size, rank, plural, quals)
-        return replace(ref, count=count, word=word)
+        return replace(ref, count=count, word=word, object_id=object_id)
+
+    def _object_id(self, after_noun: bool = False) -> int | None:
+        """An object id at the current position, read: "#5" (and "no. 5", "number 5",
+        "id 5"), or with ``after_noun`` (after "object") a bare "5" that is not a
+        factor or a length ("object 5", not "object 3 times ..."); else None."""
+        tok = self.peek()
+        if tok is not None and tok.startswith("#") and tok[1:].isdigit():
+            self.i += 1
+            return int(tok[1:])
+        n = 0
+        if tok in ("number", "no", "id", "nr", "num") and (self.peek(1) or "").isdigit():
+            n = 1
+        elif not after_noun or not (tok or "").isdigit():
+            return None
+        value = str(self.peek(n))
+        if self.peek(n + 1) in ("times", "x") or self.peek(n + 1) in LENGTH_UNITS:
+            return None
+        self.i += n + 1
+        return int(value)
 
     def _relation_qualifier(self, depth: int) -> Qualifier | None:
         """A relation that narrows the noun before it ("the mug in the tray", "the

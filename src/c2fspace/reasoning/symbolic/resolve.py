@@ -171,6 +171,8 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
     """
     if ref.noun == TABLE:
         return Resolved(ref, (), (), table=True)
+    if ref.object_id is not None:
+        return _by_id(ref, scene)
     levels: dict[float, list[SceneObject]] = {}
     for obj in scene.objects:
         lv = same_noun(obj.label, ref.noun)
@@ -270,6 +272,21 @@ def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) 
                 ref, scene, f"only {len(candidates)} {ref.noun}(s), cannot pick that one"
             )
     return Resolved(ref, tuple(chosen), candidates)
+
+
+def _by_id(ref: Reference, scene: Scene) -> Resolved:
+    """The object a reference names by its id ("tray #1", "#5"); its noun and colour,
+    when given, must fit it (a mistyped id is an error, not another object)."""
+    found = [o for o in scene.objects if o.id == ref.object_id]
+    if not found:
+        raise _not_found(ref, scene, f"no object #{ref.object_id}")
+    obj = found[0]
+    level = same_noun(obj.label, ref.noun) if ref.noun != "object" else 0
+    if level is None or level > BROADER:  # "the plate #1" when #1 is the tray
+        raise _not_found(ref, scene, f"#{ref.object_id} is {obj.describe()}, not a {ref.noun}")
+    if ref.color is not None and not coloured_as(ref.color, [obj], scene, loose=True):
+        raise _not_found(ref, scene, f"#{ref.object_id} is {obj.describe()}, not {ref.color}")
+    return Resolved(ref, (obj,), (obj,))
 
 
 def _not_found(ref: Reference, scene: Scene, what: str) -> ObjectNotFoundError:
