@@ -154,3 +154,34 @@ def test_an_id_that_does_not_fit_is_an_error_that_says_why(text: str, why: str) 
 )
 def test_a_one_phrase_after_an_object_narrows_it(text: str, want: set[str]) -> None:
     assert program(text, "0000") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("scene", "text", "want"),
+    [
+        # parts of the table said without "of the table"
+        ("p002", "put it in the left half", {"inside:T.left"}),
+        ("p002", "put it anywhere on the left half", {"inside:T.left"}),
+        ("p002", "put it in the top half", {"inside:T.above"}),
+        ("p002", "put it near the top", {"inside:T.above"}),
+        ("p002", "put it near the center", {"inside:T"}),
+        (
+            "p002",
+            "put it in the lower half, right of the cyan cylinder",
+            {"inside:T.below", "right:7"},
+        ),
+        # a side of an object after "near / close to the"
+        ("p002", "put it near the top of the cube", {"above:3"}),
+        ("p002", "put it close to the bottom of the white bowl", {"below:6"}),
+        ("p002", "put it near the left of the cube", {"left:3"}),
+        # every / each: all of them, the cube among the blocks
+        ("p002", "put it left of every block", {"left:1+2+3+4"}),
+        ("p002", "put it left of each block", {"left:1+2+3+4"}),
+        ("0004", "put it far from every ball", {"far:2+3+4"}),
+        # collectives
+        ("p002", "put it below the row of blocks", {"below:1+2+3+4"}),
+        ("p002", "put it between the pair of bowls", {"between:5+6"}),
+    ],
+)
+def test_sweep_forms(scene: str, text: str, want: set[str]) -> None:
+    assert program(text, scene) == frozenset(want)

@@ -30,7 +30,6 @@ from c2fspace.reasoning.symbolic.cursor import (
 )
 from c2fspace.reasoning.symbolic.lexicon import (
     ALONG_PHRASES,
-    POSITION_PHRASES,
     RELATION_PHRASES,
     match_phrase,
 )
@@ -169,7 +168,7 @@ class ClauseParser(Cursor):
                 self.i += alone[1]
                 everything = Reference("object", plural=True, text="everything")
                 return Clause("far", (everything,), None, self.span(start))
-            pos = self.match(POSITION_PHRASES)
+            pos = self.position_here()
             if pos is not None and self.peek(pos[1]) not in POS_BLOCKERS:
                 # "put it on the left": the left part of the table; after a clause beside
                 # one object ("in front of the tray, on the left side") that object's side

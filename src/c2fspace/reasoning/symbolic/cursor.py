@@ -214,6 +214,22 @@ class Cursor:
     def span(self, start: int) -> str:
         return " ".join(self.t[start : self.i])
 
+    def position_here(self) -> tuple[object, int] | None:
+        """The position phrase at the cursor (POSITION_PHRASES: "on the left", "near the
+        top"), unless a nearness lead's side word starts an object instead ("near the
+        top left ball", "next to the left cup"): then None."""
+        pos = self.match(POSITION_PHRASES)
+        if pos is None or self.peek() not in ("near", "close", "next", "by"):
+            return pos
+        save = self.i
+        self.i += pos[1] - 1  # from the side word: "left ball", "top left ball"
+        try:
+            ref = self.reference(allow_qualifier=False, required=False)
+            object_follows = ref is not None and self.i > save + pos[1]
+        finally:
+            self.i = save
+        return None if object_follows else pos
+
     def fail(self, understood: list[Clause], target: Reference | None, what: str) -> ParseError:
         rest = " ".join(self.t[self.i :])
         got = " and ".join(c.text for c in understood) or "no spatial relation yet"

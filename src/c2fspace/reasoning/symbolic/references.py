@@ -49,6 +49,11 @@ from c2fspace.reasoning.symbolic.query import (
     Selector,
 )
 
+#: nouns for several objects taken together: "the row of blocks" is the blocks
+COLLECTIVES = frozenset(
+    {"row", "line", "group", "set", "pile", "stack", "cluster", "bunch", "collection", "pair"}
+)
+
 
 class ReferenceParser(Cursor):
     """An object phrase: ``[det] modifiers* NOUN post-modifiers*`` → :class:`Reference`."""
@@ -87,8 +92,18 @@ class ReferenceParser(Cursor):
             q = self._relation_qualifier(depth) if allow_qualifier and depth < 3 else None
             quals = () if q is None else (q,)
             return Reference("object", qualifiers=quals, plural=True, text=self.span(start))
-        self.take(DETERMINERS)
-        plural = False
+        det = self.match(DETERMINERS)
+        self.i += det[1] if det is not None else 0
+        # "every block", "each bowl": all of them, though the noun is singular
+        plural = det is not None and bool({"every", "each"} & set(self.t[start : self.i]))
+        if self.peek() in COLLECTIVES and self.peek(1) == "of" and depth < 3:
+            # "the row of blocks", "the pair of bowls": the objects themselves
+            save_of = self.i
+            self.i += 2
+            inner = self.reference(allow_qualifier=allow_qualifier, required=False, depth=depth + 1)
+            if inner is not None and inner.plural:
+                return replace(inner, text=self.span(start))
+            self.i = save_of
         count: int | None = None
         if self.peek() in COUNT_WORDS and self.peek(1) != "times":
             count = int(COUNT_WORDS[str(self.peek())])
@@ -228,7 +243,7 @@ class ReferenceParser(Cursor):
         quals: list[Qualifier] = []
         # post-modifiers
         while True:
-            pos = self.match(POSITION_PHRASES)
+            pos = self.position_here()
             rel_here = self.match(RELATION_PHRASES)
             if (
                 pos is not None
