@@ -181,6 +181,10 @@ def test_a_one_phrase_after_an_object_narrows_it(text: str, want: set[str]) -> N
         # collectives
         ("p002", "put it below the row of blocks", {"below:1+2+3+4"}),
         ("p002", "put it between the pair of bowls", {"between:5+6"}),
+        # the way from one object to another
+        ("0000", "put it halfway to the plate from the ball", {"between:5,6"}),
+        ("0000", "put it halfway from the ball to the plate", {"between:5,6"}),
+        ("0000", "put it in the nearest free spot to the ball", {"near:6"}),
     ],
 )
 def test_sweep_forms(scene: str, text: str, want: set[str]) -> None:

@@ -525,6 +525,27 @@ REWRITES: tuple[Rewrite, ...] = (
         r"between \2 and \1 and close to \2",
         "put it on the mug's side of the bowl",
     ),
+    # "halfway to the plate from the ball", "half of the way from the ball to the plate":
+    # between them
+    _rule(
+        r"\b(?:about |roughly |around |approximately )?(?:halfway|half way|midway|mid way|"
+        r"partway|part way|half of the way|part of the way) (?:to|towards?) " + NP + r" from ",
+        lambda m: f"halfway between {m.group(1)} and ",
+        "put it halfway to the plate from the ball",
+    ),
+    _rule(
+        r"\b(?:about |roughly |around |approximately )?(?:halfway|half way|midway|mid way|"
+        r"partway|part way|half of the way|part of the way) from " + NP + r" (?:to|towards?) ",
+        lambda m: f"halfway between {m.group(1)} and ",
+        "put it halfway from the ball to the plate",
+    ),
+    # "in the nearest free spot to the ball": near it
+    _rule(
+        r"\b(?:in |at |on |into )?(?:the |a )?(?:nearest|closest) (?:free |empty |open |clear |"
+        r"available |vacant )?(?:spot|place|space|area|position|location|gap) (?:to|from) ",
+        "near ",
+        "put it in the nearest free spot to the ball",
+    ),
     # "midway along the line from the plate to the ball": between them
     _rule(
         r"\b(?:(?:midway|halfway|partway|part way) (?:along|on) the (?:straight )?(?:line|path|"
