@@ -189,3 +189,21 @@ def test_a_one_phrase_after_an_object_narrows_it(text: str, want: set[str]) -> N
 )
 def test_sweep_forms(scene: str, text: str, want: set[str]) -> None:
     assert program(text, scene) == frozenset(want)
+
+
+def test_a_trailing_colour_may_be_the_outer_objects() -> None:
+    # scene-0000: the tray (grey) holds the blue cylinder 3 and the green cylinder 4
+    assert program("put it to the left of the thing in the tray that is green", "0000") == {
+        "left:4"
+    }
+    assert program("put it to the left of the cylinder in the tray that is blue", "0000") == {
+        "left:3"
+    }
+    # only when the inner reading fails, and the outer one holds: the red cylinder is
+    # not in the tray, and no tray is green
+    from c2fspace.core.errors import ObjectNotFoundError
+
+    with pytest.raises(ObjectNotFoundError, match="no red tray"):
+        program("put it left of the cylinder in the tray that is red", "0000")
+    with pytest.raises(ObjectNotFoundError, match="no green tray"):
+        program("put it left of the tray that is green", "0000")

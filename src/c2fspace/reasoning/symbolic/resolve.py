@@ -12,7 +12,8 @@ flagged ambiguous.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -173,6 +174,41 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
         return Resolved(ref, (), (), table=True)
     if ref.object_id is not None:
         return _by_id(ref, scene)
+    try:
+        return _resolve(ref, scene, depth)
+    except ObjectNotFoundError:
+        outer = _trailing_colour_outward(ref)
+        if outer is None:
+            raise
+        try:
+            return _resolve(outer, scene, depth)
+        except ObjectNotFoundError:
+            pass
+        raise
+
+
+#: "the tray that is green": a colour in a relative clause after the noun
+_TRAILING_COLOUR = re.compile(r"\b(?:that|which) (?:is|are)\b")
+
+
+def _trailing_colour_outward(ref: Reference) -> Reference | None:
+    """ "the thing in the tray that is green": the relative clause may say the colour of
+    the outer object (the thing), not of the one named just before it (the tray). The
+    reference with that colour moved out, when the words allow it; else None."""
+    if ref.color is not None or not ref.qualifiers:
+        return None
+    q = ref.qualifiers[-1]
+    inner = q.anchor
+    if inner.color is None or not _TRAILING_COLOUR.search(inner.text):
+        return None
+    inner = replace(inner, color=None)
+    return replace(
+        ref, color=q.anchor.color, qualifiers=(*ref.qualifiers[:-1], replace(q, anchor=inner))
+    )
+
+
+def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
+    """:func:`resolve_reference` of a reference that is neither the table nor an id."""
     levels: dict[float, list[SceneObject]] = {}
     for obj in scene.objects:
         lv = same_noun(obj.label, ref.noun)
