@@ -251,8 +251,8 @@ FRESH_B_KNOWN_FAILURES: frozenset[int] = frozenset()
 FRESH_C_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: batch D (stop 26) measured 97 / 100 when first run, before that round's changes
 FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
-#: batch E (stop 26) measured 65 / 74 when first run; still failing: 41 ("on the side
-#: away from the plate" is read as far from the plate)
+#: batch E (stop 26) measured 65 / 74 when first run; still failing: 41 ("next to the
+#: ball, on the side away from the plate" is read as near the ball, far from the plate)
 FRESH_E_KNOWN_FAILURES = frozenset({41})
 
 

@@ -509,6 +509,16 @@ REWRITES: tuple[Rewrite, ...] = (
         _side_of,
         "just past the plate going right",
     ),
+    # "on the side of the ball away from the plate": past the ball on the line from the
+    # plate ("next to the ball, on the side away from the tray" stays near the ball and
+    # far from the tray: the ball may lie in the tray)
+    _rule(
+        r"\b(?:(?:on|at|to|by) )?the (?:side|edge|part) of (?!the (?:table|tabletop|desk|"
+        r"workspace|image|picture|photo)\b)" + NP + r",? (?:that is |which is |that |which )?"
+        r"(?:facing |faces |turned |pointing |looking )?away from " + NP_END,
+        r"past \1 from \2",
+        "on the side of the ball away from the plate",
+    ),
     # "on the side of the bowl facing the mug", "on the mug's side of the bowl": between
     # them, close to the bowl
     _rule(
