@@ -185,6 +185,11 @@ def test_a_one_phrase_after_an_object_narrows_it(text: str, want: set[str]) -> N
         ("0000", "put it halfway to the plate from the ball", {"between:5,6"}),
         ("0000", "put it halfway from the ball to the plate", {"between:5,6"}),
         ("0000", "put it in the nearest free spot to the ball", {"near:6"}),
+        # an object's edge said noun first, the picture's edge
+        ("0000", "put it on the tray edge", {"near:1"}),
+        ("0000", "put it by the tray rim", {"near:1"}),
+        ("0000", "place it close to the image border", {"outside:T"}),
+        ("0000", "put it on the table edge", {"outside:T"}),
         # the side of an object away from another: past it on the line from the other
         ("7000", "put it on the side of the ball away from the plate", {"along:8,10"}),
     ],

@@ -535,6 +535,23 @@ REWRITES: tuple[Rewrite, ...] = (
         r"between \2 and \1 and close to \2",
         "put it on the mug's side of the bowl",
     ),
+    # "close to the image border": the edge of the table the picture shows
+    _rule(
+        r"\bthe (?:image|picture|photo|photograph|frame|camera view)(?:'s)? (?:edge|border)s?\b"
+        r"(?! of\b)",
+        "the edge of the table",
+        "place it close to the image border",
+    ),
+    # "on the tray edge", "by the bowl rim": the edge of that object
+    _rule(
+        r"\bthe (?!(?:left|right|top|bottom|near|far|front|back|upper|lower|outer|inner|north|"
+        r"south|east|west|northern|southern|eastern|western|nearest|closest|farthest|furthest|"
+        r"very|same|other|opposite|long|short|sharp|cutting|leading|image|picture|photo|"
+        r"photograph|frame|camera|table|tabletop|desk|workspace|screen|view)\b)([a-z]+) (edge|rim|"
+        r"border|lip)s?\b(?! of\b)",
+        r"the \2 of the \1",
+        "put it on the tray edge",
+    ),
     # "halfway to the plate from the ball", "half of the way from the ball to the plate":
     # between them
     _rule(
