@@ -11,6 +11,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-c [--show]  # ... and fresh_sentences_c.txt
     python tests/reasoning/heldout.py --fresh-d [--show]  # ... and fresh_sentences_d.txt
     python tests/reasoning/heldout.py --fresh-e [--show]  # ... and fresh_sentences_e.txt
+    python tests/reasoning/heldout.py --fresh-f [--show]  # ... and fresh_sentences_f.txt
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ FRESH_B = Path(__file__).parent / "data" / "fresh_sentences_b.txt"
 FRESH_C = Path(__file__).parent / "data" / "fresh_sentences_c.txt"
 FRESH_D = Path(__file__).parent / "data" / "fresh_sentences_d.txt"
 FRESH_E = Path(__file__).parent / "data" / "fresh_sentences_e.txt"
+FRESH_F = Path(__file__).parent / "data" / "fresh_sentences_f.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -134,6 +136,7 @@ def main(argv: list[str]) -> int:
         "--fresh-c": FRESH_C,
         "--fresh-d": FRESH_D,
         "--fresh-e": FRESH_E,
+        "--fresh-f": FRESH_F,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)

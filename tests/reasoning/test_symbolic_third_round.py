@@ -31,6 +31,7 @@ from heldout import (  # noqa: E402
     FRESH_C,
     FRESH_D,
     FRESH_E,
+    FRESH_F,
     check,
     load_items,
     program,
@@ -254,6 +255,11 @@ FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: batch E (stop 26) measured 65 / 74 when first run; still failing: 41 ("next to the
 #: ball, on the side away from the plate" is read as near the ball, far from the plate)
 FRESH_E_KNOWN_FAILURES = frozenset({41})
+#: batch F (stop 26) was written after all the stop's changes and run once, not fixed:
+#: 48 / 51. 41 and 48 give the same region in another program form (one clause with two
+#: anchors, "near:2,7", where the file writes two clauses); 42 ("below the jenga
+#: block's right side": a possessive side after a relation) does not parse
+FRESH_F_KNOWN_FAILURES = frozenset({41, 42, 48})
 
 
 @pytest.mark.parametrize(
@@ -264,6 +270,7 @@ FRESH_E_KNOWN_FAILURES = frozenset({41})
         (FRESH_C, 73, FRESH_C_KNOWN_FAILURES),
         (FRESH_D, 100, FRESH_D_KNOWN_FAILURES),
         (FRESH_E, 74, FRESH_E_KNOWN_FAILURES),
+        (FRESH_F, 51, FRESH_F_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:
