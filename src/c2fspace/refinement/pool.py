@@ -154,11 +154,9 @@ class RefinerPool:
         object_mask: np.ndarray | None = None,
     ) -> Region:
         """:meth:`Refiner.refine` in a worker process; the same :class:`Region`."""
-        image = np.asarray(image)
-        if image.ndim != 3 or image.shape[:2] != coarse.shape:
-            raise RefinementError(
-                f"image {image.shape} and coarse region {coarse.shape} must share (H, W)"
-            )
+        from c2fspace.refinement.refiner import image_for
+
+        image = image_for(coarse, image)  # refused here, not after pickling it to a worker
         sent = {"ellipses": list(coarse.ellipses), "mask": coarse.mask, "analysis": coarse.analysis}
         future = self._executor.submit(_refine, image, sent, needs_distance, object_mask)
         probability, mask, trace = future.result()

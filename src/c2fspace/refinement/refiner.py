@@ -213,6 +213,16 @@ class PreparedImage:
         return np.concatenate([base, ref], axis=1)
 
 
+def image_for(coarse: CoarseRegion, image: np.ndarray) -> np.ndarray:
+    """``image`` as an array, checked to be (H, W, C) in the coarse region's (H, W) frame."""
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[:2] != coarse.shape:
+        raise RefinementError(
+            f"image {image.shape} and coarse region {coarse.shape} must share (H, W)"
+        )
+    return image
+
+
 def prepare_image(
     image: np.ndarray,
     superpixels: SuperpixelConfig | None = None,
@@ -537,11 +547,7 @@ class Refiner:
         Returns a :class:`Region` with the refined probability map float32 (H, W),
         its Otsu mask, the coarse region and a trace of the stage.
         """
-        image = np.asarray(image)
-        if image.ndim != 3 or image.shape[:2] != coarse.shape:
-            raise RefinementError(
-                f"image {image.shape} and coarse region {coarse.shape} must share (H, W)"
-            )
+        image = image_for(coarse, image)
         if needs_distance is None:
             needs_distance = bool(coarse.analysis.needs_distance)
         t0 = time.perf_counter()
