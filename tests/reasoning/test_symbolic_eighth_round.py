@@ -116,6 +116,8 @@ def test_the_subject_still_moves_when_no_pronoun_follows() -> None:
         ("left of the white domino #7", {"left:7"}),
         ("put it left of the container #1", {"left:1"}),
         ("put it 2 cm left of #5", {"left:5"}),
+        # an id with a qualifier that holds for it
+        ("put it left of the cylinder #3 in the tray", {"left:3"}),
         # a number that is a factor is not an id
         (
             "put it left of the block 3 times the distance between the plate and the tray",
@@ -133,6 +135,10 @@ def test_objects_by_the_ids_the_scene_lists(text: str, want: set[str]) -> None:
         ("put it left of #12", "no object #12"),
         ("put it left of the plate #1", "#1 is gray tray #1, not a plate"),
         ("put it left of the red tray #1", "not red"),
+        (
+            "put it left of the cylinder #2 in the tray",
+            "#2 is red cylinder #2, not inside the tray",
+        ),
     ],
 )
 def test_an_id_that_does_not_fit_is_an_error_that_says_why(text: str, why: str) -> None:

@@ -59,14 +59,15 @@ class DistanceParser(Cursor):
                         return Distance(factor, (a, a), self.span(start))
                     self.accept("away")
                     if self.accept("from") or self.accept("to"):
-                        if self._pronoun():
+                        n = self._pronoun()
+                        if n:
                             # "left of the plate, as far as the domino is from it": the
                             # clause's anchor, read once the clause is (the caller asks again)
                             b = self._last_anchor()
                             if b is None:
                                 self.i = start
                                 return None
-                            self.i += self._pronoun()
+                            self.i += n
                         else:
                             b = self.reference()
                         return Distance(factor, (a, b), self.span(start))

@@ -82,10 +82,10 @@ class ReferenceParser(Cursor):
 
     def _reference(self, allow_qualifier: bool, depth: int, bare_open: bool) -> Reference | None:
         start = self.i
-        every = self.match(EVERYTHING)
         ident = self._object_id()
         if ident is not None:  # "#5": the object the scene lists as #5
             return Reference("object", text=self.span(start), object_id=ident)
+        every = self.match(EVERYTHING)
         if every is not None:  # "far from everything": every object at once
             self.i += every[1]
             # "everything in the tray", "all the objects near the bowl": those only
@@ -369,7 +369,7 @@ class ReferenceParser(Cursor):
                     ref = self._finish(
                         start, canon, color, attributes, selectors, size, rank, plural, quals
                     )
-                    return replace(ref, count=count, word=word)
+                    return replace(ref, count=count, word=word, object_id=object_id)
             break
         if proximity is not None:
             self.i = start

@@ -173,18 +173,17 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
     if ref.noun == TABLE:
         return Resolved(ref, (), (), table=True)
     if ref.object_id is not None:
-        return _by_id(ref, scene)
+        return _by_id(ref, scene, depth)
     try:
         return _resolve(ref, scene, depth)
-    except ObjectNotFoundError:
+    except ObjectNotFoundError as first:
         outer = _trailing_colour_outward(ref)
-        if outer is None:
-            raise
-        try:
-            return _resolve(outer, scene, depth)
-        except ObjectNotFoundError:
-            pass
-        raise
+        if outer is not None:
+            try:
+                return _resolve(outer, scene, depth)
+            except ObjectNotFoundError:
+                pass
+        raise first
 
 
 #: "the tray that is green": a colour in a relative clause after the noun
@@ -310,9 +309,9 @@ def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) 
     return Resolved(ref, tuple(chosen), candidates)
 
 
-def _by_id(ref: Reference, scene: Scene) -> Resolved:
-    """The object a reference names by its id ("tray #1", "#5"); its noun and colour,
-    when given, must fit it (a mistyped id is an error, not another object)."""
+def _by_id(ref: Reference, scene: Scene, depth: int) -> Resolved:
+    """The object a reference names by its id ("tray #1", "#5"); its noun, colour and
+    qualifiers, when given, must fit it (a mistyped id is an error, not another object)."""
     found = [o for o in scene.objects if o.id == ref.object_id]
     if not found:
         raise _not_found(ref, scene, f"no object #{ref.object_id}")
@@ -322,6 +321,10 @@ def _by_id(ref: Reference, scene: Scene) -> Resolved:
         raise _not_found(ref, scene, f"#{ref.object_id} is {obj.describe()}, not a {ref.noun}")
     if ref.color is not None and not coloured_as(ref.color, [obj], scene, loose=True):
         raise _not_found(ref, scene, f"#{ref.object_id} is {obj.describe()}, not {ref.color}")
+    for q in ref.qualifiers:  # "the cylinder #2 in the tray" when #2 is not in it
+        if not _apply_qualifier(q, [obj], scene, depth):
+            what = f"#{ref.object_id} is {obj.describe()}, not {q.relation} {q.anchor.text}"
+            raise _not_found(ref, scene, what)
     return Resolved(ref, (obj,), (obj,))
 
 
