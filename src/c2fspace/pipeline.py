@@ -454,9 +454,8 @@ class Grounder:
             if asked.objectless:
                 # "in the top left corner of the table": the table is the whole image
                 # (or the workspace), no object is needed to ground it
-                reason = (
-                    str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-                )
+                lines = str(exc).strip().splitlines()
+                reason = lines[0] if lines else type(exc).__name__
                 note = (
                     "perception is not available, and the instruction names no object: "
                     "grounded without objects (nothing on the table is avoided)"

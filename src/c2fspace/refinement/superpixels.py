@@ -218,9 +218,10 @@ def slic_superpixels(
     # assignment into specks that the connectivity step merges into a few huge
     # segments (uniform noise: one): smooth the gray first, as SLIC's sigma does
     for sigma in COLLAPSE_SIGMAS:
-        if int(labels.max()) + 1 >= COLLAPSE_SHARE * want or sigma <= config.sigma:
+        if int(labels.max()) + 1 >= COLLAPSE_SHARE * want:
             break
-        labels = _slic(work, want, replace(config, sigma=sigma), threads)
+        if sigma > config.sigma:  # no more smoothing than the config asks already
+            labels = _slic(work, want, replace(config, sigma=sigma), threads)
     if labels.shape != (h, w):
         # nearest neighbour back to (H, W): each working pixel becomes a block,
         # which keeps every superpixel 4-connected
