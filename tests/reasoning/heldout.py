@@ -12,6 +12,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-d [--show]  # ... and fresh_sentences_d.txt
     python tests/reasoning/heldout.py --fresh-e [--show]  # ... and fresh_sentences_e.txt
     python tests/reasoning/heldout.py --fresh-f [--show]  # ... and fresh_sentences_f.txt
+    python tests/reasoning/heldout.py --fresh-g [--show]  # ... and fresh_sentences_g.txt
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ FRESH_C = Path(__file__).parent / "data" / "fresh_sentences_c.txt"
 FRESH_D = Path(__file__).parent / "data" / "fresh_sentences_d.txt"
 FRESH_E = Path(__file__).parent / "data" / "fresh_sentences_e.txt"
 FRESH_F = Path(__file__).parent / "data" / "fresh_sentences_f.txt"
+FRESH_G = Path(__file__).parent / "data" / "fresh_sentences_g.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -137,6 +139,7 @@ def main(argv: list[str]) -> int:
         "--fresh-d": FRESH_D,
         "--fresh-e": FRESH_E,
         "--fresh-f": FRESH_F,
+        "--fresh-g": FRESH_G,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
