@@ -59,6 +59,18 @@ def load_items(path: Path = DATA) -> list[Item]:
     return out
 
 
+#: relations whose field with several anchors is the product of one field per anchor
+#: (solver.clause_field), the same as one clause per anchor: "near:2,7" = "near:2 ; near:7"
+_PER_ANCHOR = ("near", "left", "right", "above", "below")
+
+
+def _per_anchor(clause: str) -> list[str]:
+    rel, _, anchors = clause.partition(":")
+    if rel in _PER_ANCHOR and "@" not in anchors and "," in anchors:
+        return [f"{rel}:{a}" for a in anchors.split(",")]
+    return [clause]
+
+
 def canonical(expected: str) -> frozenset[str] | None:
     if expected == "!":
         return None
@@ -73,7 +85,7 @@ def canonical(expected: str) -> frozenset[str] | None:
             f, _, pair = dist.partition("(")
             a, b = sorted(pair.rstrip(")").split(","))
             dist = f"{float(f):g}({a},{b})"
-        out.add(f"{rel}:{anchors}" + (f"@{dist}" if dist else ""))
+        out.update(_per_anchor(f"{rel}:{anchors}" + (f"@{dist}" if dist else "")))
     return frozenset(out)
 
 
@@ -109,6 +121,8 @@ def program(text: str, scene_id: str) -> frozenset[str]:
             rel = "inside"  # "close to the bottom of the image": that part of the table
         if rel == "between":
             names = sorted(names)
+        if c.part:  # "in the top left corner of the tray": inside:1.above.left
+            names = [f"{n}.{'.'.join(sorted(c.part))}" for n in names]
         s = f"{rel}:{','.join(names)}"
         if c.distance is not None:
             one, two = c.distance.between
@@ -117,7 +131,7 @@ def program(text: str, scene_id: str) -> frozenset[str]:
             else:
                 a, b = sorted(anchor(r) for r in c.distance.between)
             s += f"@{c.distance.factor:g}({a},{b})"
-        out.add(s)
+        out.update(_per_anchor(s))
     return frozenset(out)
 
 

@@ -141,7 +141,9 @@ SCENE_0004 = [
 SIDES_AFTER = [
     ("put it in front of the tray, on the left side", "below:1 ; left:1"),
     ("put the duck next to the plate, on the left side", "near:10 ; left:10"),
-    ("put the duck in the tray, on the left side", "inside:1 ; inside:T.left"),  # the table's
+    # the left side of the tray's inside since stop 27 (it was the table's left side,
+    # which need not meet the tray at all; test_symbolic_ninth_round.py)
+    ("put the duck in the tray, on the left side", "inside:1.left"),
     ("put the duck on the left side", "inside:T.left"),
 ]
 

@@ -32,6 +32,7 @@ from heldout import (  # noqa: E402
     FRESH_D,
     FRESH_E,
     FRESH_F,
+    FRESH_G,
     check,
     load_items,
     program,
@@ -256,10 +257,13 @@ FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: ball, on the side away from the plate" is read as near the ball, far from the plate)
 FRESH_E_KNOWN_FAILURES = frozenset({41})
 #: batch F (stop 26) was written after all the stop's changes and run once, not fixed:
-#: 48 / 51. 41 and 48 give the same region in another program form (one clause with two
-#: anchors, "near:2,7", where the file writes two clauses); 42 ("below the jenga
-#: block's right side": a possessive side after a relation) does not parse
-FRESH_F_KNOWN_FAILURES = frozenset({41, 42, 48})
+#: 48 / 51. 41 passes since the harness reads one clause with two anchors ("near:2,7")
+#: as the two clauses it is (stop 27); 48 is the same region in another program form
+#: ("below:2 ; below:3" for "below:2+3"); 42 ("below the jenga block's right side": a
+#: possessive side after a relation) does not parse
+FRESH_F_KNOWN_FAILURES = frozenset({42, 48})
+#: batch G (stop 27) measured 74 / 79 when first run, before that stop's changes
+FRESH_G_KNOWN_FAILURES: frozenset[int] = frozenset()
 
 
 @pytest.mark.parametrize(
@@ -271,6 +275,7 @@ FRESH_F_KNOWN_FAILURES = frozenset({41, 42, 48})
         (FRESH_D, 100, FRESH_D_KNOWN_FAILURES),
         (FRESH_E, 74, FRESH_E_KNOWN_FAILURES),
         (FRESH_F, 51, FRESH_F_KNOWN_FAILURES),
+        (FRESH_G, 79, FRESH_G_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:

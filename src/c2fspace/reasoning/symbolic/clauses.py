@@ -34,6 +34,7 @@ from c2fspace.reasoning.symbolic.lexicon import (
     match_phrase,
 )
 from c2fspace.reasoning.symbolic.query import (
+    PART_SIDES,
     Clause,
     Distance,
     Reference,
@@ -41,6 +42,12 @@ from c2fspace.reasoning.symbolic.query import (
 
 #: "in the middle of A and B": between them
 MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
+#: "in / inside / into / within the left half of X": a part of X's interior
+IN_WORDS = frozenset({"in", "inside", "into", "within"})
+#: the nouns that name a part of an object's interior ("the top left corner of the tray")
+PART_NOUNS = frozenset(
+    {"corner", "part", "half", "section", "area", "portion", "region", "quarter", "side", "end"}
+)
 #: "at the corner of X": near X (but no one place of the table)
 EDGE_WORDS = frozenset({"corner", "edge", "rim", "border", "perimeter", "side"})
 
@@ -323,7 +330,8 @@ class ClauseParser(Cursor):
         """ "on the mug's left (-hand edge)", "at the can's far side", "the box's upper
         right": a side of an object named with a possessive (tokenised "mug is left")."""
         save = self.i
-        self.take(POSSESSIVE_LEADS)
+        lead = self.take(POSSESSIVE_LEADS)
+        lead_words = self.t[save : self.i] if lead is not None else []
         ref = self.reference(allow_qualifier=False, required=False)
         if ref is None or not self.accept("is"):
             self.i = save
@@ -332,9 +340,20 @@ class ClauseParser(Cursor):
         if side is None or self.peek(side[1]) in ("of", "from", "than"):
             self.i = save
             return None
+        side_words = self.t[self.i : self.i + side[1]]
         self.i += side[1]
         first, *rest = str(side[0]).split("+")
         text = self.span(start)
+        parts = (first, *rest)
+        if (
+            lead_words[:1]
+            and lead_words[0] in IN_WORDS
+            and PART_NOUNS & set(side_words)
+            and set(parts) <= set(PART_SIDES)
+            and ref.noun != "table"
+        ):
+            # "in the tray's bottom right corner": that part of the tray's interior
+            return Clause("inside", (ref,), self.distance(), text, part=parts)
         for rel in rest:
             self.extra.append(Clause(rel, (ref,), None, text))
         return Clause(first, (ref,), self.distance(), text)
@@ -383,17 +402,44 @@ class ClauseParser(Cursor):
                     "along", prev.anchors, prev.distance or d, f"{prev.text}, {self.span(start)}"
                 )
             if target is None:
-                raise self.fail(
-                    self.clauses, target, f'"past {toward.text}" needs a direction ("from ...")'
-                )
+                # "place it beyond the plate": from where the camera (and the robot
+                # under it) looks, the far side, toward the top of the picture
+                return Clause("above", (toward,), d, self.span(start))
             origin = target
         return Clause("along", (toward, origin), d, self.span(start))
+
+    def inner_part_clause(
+        self, start: int, words: list[str], sides: str, d: Distance | None
+    ) -> Clause | None:
+        """ "in the top left corner of the tray", "inside the left half of the box": a
+        part of the object's interior (``Clause.part``), when ``words`` (the phrase read)
+        open with "in" and name a part and the object is not the table; the cursor is
+        after the phrase. None (cursor unchanged) otherwise."""
+        parts = tuple(sides.split("+"))
+        if (
+            not words
+            or words[0] not in IN_WORDS
+            or not PART_NOUNS & set(words)
+            or not set(parts) <= set(PART_SIDES)
+        ):
+            return None
+        save = self.i
+        ref = self.reference(required=False)
+        if ref is None or ref.noun == "table":
+            self.i = save
+            return None
+        return Clause("inside", (ref,), d, self.span(start), part=parts)
 
     def relation_clause(
         self, start: int, rel: tuple[object, int], d: Distance | None
     ) -> Clause | None:
         save = self.i
         relation = str(rel[0])
+        self.i += rel[1]
+        inner = self.inner_part_clause(start, self.t[save : self.i], relation, d)
+        if inner is not None:
+            return inner
+        self.i = save
         self.i += rel[1]
         rel_end = self.i
         skip = 0
@@ -422,10 +468,15 @@ class ClauseParser(Cursor):
             if c is not None:
                 self.extra.append(Clause(second, c.anchors, None, c.text))
             return c
-        if self.peek() in ("it", "them") and self.clauses and relation != "between":
-            # "next to the bowl, not inside it": the object of the previous clause
+        if (
+            self.peek() in ("it", "them")
+            and (self.clauses or self.taken_back is not None)
+            and relation != "between"
+        ):
+            # "next to the bowl, not inside it": the object of the previous clause (or of
+            # the one taken back: "left of the plate, no wait, right of it")
             self.i += 1
-            anchor = self.clauses[-1].anchors[0]
+            anchor = self.clauses[-1].anchors[0] if self.clauses else self.taken_back
             return Clause(relation, (anchor,), None, self.span(start))
         if relation == "between":
             pair = self.elliptic_pair()
@@ -435,13 +486,17 @@ class ClauseParser(Cursor):
             if a is None:
                 self.i = save
                 return None
+            a = self._apposition(a) or a  # "between the plate, the blue one, and the tray"
             mark = self.i
+            if self.peek() == "," and self.peek(1) in ("and", "to"):
+                self.i += 1
             joined = self.accept("and") or self.accept("to") or self.accept("towards")
             if joined and a.plural and (self.match(RELATION_PHRASES) or self.match(FILLERS)):
                 self.i = mark  # "between the two bears and to the right of the bowl"
                 joined = False
             if joined:
                 b = self.reference(bare_open=True)
+                b = self._apposition(b) or b  # "... and the tray, the grey one"
                 anchors: tuple[Reference, ...] = (a, b)
             elif a.plural:
                 anchors = (a,)
@@ -595,9 +650,11 @@ class ClauseParser(Cursor):
             return None
         if origin is None:
             if target is None:
-                raise self.fail(
-                    [], target, f'"along the direction of {toward.text}" needs a start ("from ...")'
-                )
+                # "move it towards the plate": closer to it (where "it" is now is not known
+                # here; a named object to move gives the direction instead)
+                if d is None:
+                    d = self.distance()
+                return Clause("near", (toward,), d, self.span(start))
             origin = target
         if d is None:
             d = self.distance()

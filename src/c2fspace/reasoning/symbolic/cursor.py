@@ -78,6 +78,10 @@ LENGTH_UNITS = word_set("length_units")
 AMOUNTS = phrase_table_of("amounts")
 #: "to the opposite end of the table" (without "from X"): far from where the object is.
 OPPOSITE_END = phrase_table_of("opposite_end")
+#: "left of the plate, or maybe below it": the words that start another choice of place
+ALTERNATIVES = phrase_table_of("alternatives")
+#: "left of the plate, no wait, right of it": the words that take back what came before
+CORRECTIONS = phrase_table_of("corrections")
 #: Words that are never read as an unknown object noun ("the edge", "the rest").
 NOT_OBJECTS = word_set("not_objects")
 #: Words skipped between modifiers and a noun ("the only mug", "the other one").
@@ -124,6 +128,8 @@ def _vocabulary() -> frozenset[str]:
         ORDINALS,
         SUPERLATIVES,
         POLITE,
+        ALTERNATIVES,
+        CORRECTIONS,
         PRONOUNS,
         FILLERS,
         CONJ,
@@ -183,6 +189,9 @@ class Cursor:
         self.topic: Reference | None = None
         #: "the distance between A and B from C": C, of the last distance read
         self.measured_from: Reference | None = None
+        #: "left of the plate, no wait, right of it": the object the taken-back clauses
+        #: named, which "it" still means
+        self.taken_back: Reference | None = None
         #: (position, clauses read, id of the object to move) from which no clause can
         #: start (ClauseParser.clause's filler scan already tried them)
         self.no_clause: set[tuple[int, int, int]] = set()

@@ -15,8 +15,8 @@ import numpy as np
 from c2fspace.core.errors import ObjectNotFoundError, ReasoningError
 from c2fspace.core.scene import Scene, SceneObject
 from c2fspace.reasoning.symbolic.clauses import INVERSE
-from c2fspace.reasoning.symbolic.cursor import SIDE_KEY, TABLE_SIDE
-from c2fspace.reasoning.symbolic.query import Clause, Query, Reference, Selector
+from c2fspace.reasoning.symbolic.cursor import SIDE_KEY, TABLE, TABLE_SIDE
+from c2fspace.reasoning.symbolic.query import PART_SIDES, Clause, Query, Reference, Selector
 from c2fspace.reasoning.symbolic.resolve import Resolved, resolve_reference
 
 __all__ = ["DIRECTIONS", "Grounding", "ground_query", "scene_unit", "centre"]
@@ -245,6 +245,19 @@ def _corner_of_anchor(clauses: list[Clause], scene: Scene) -> list[Clause] | Non
     return None
 
 
+#: the last word of "of the table" / "of the picture" after a position
+_TABLE_WORDS = frozenset({"table", "image", "picture", "photo", "frame", "scene", "view"})
+#: "the tray in the middle", "... in the centre": a middle position's last word
+_MIDDLE_TAILS = (["middle"], ["centre"], ["center"])
+
+
+def _plain(ref: Reference) -> Reference:
+    """``ref`` without its selectors and the words after its noun."""
+    words = ref.text.split()
+    head = words.index(ref.word) if ref.word in words else len(words) - 1
+    return replace(ref, selectors=(), text=" ".join(words[: head + 1]))
+
+
 def _unique(ref: Reference, scene: Scene) -> bool:
     try:
         r = resolve_reference(ref, scene)
@@ -263,21 +276,42 @@ def _split_anchor(c: Clause, scene: Scene) -> list[Clause] | None:
         words = ref.text.split()
         head = words.index(ref.word) if ref.word in words else -1
         tail = words[head + 1 :] if head >= 0 else []
-        key = _SIDE_WORDS.get(tail[-1]) if tail else None
+        # "near the tray in the middle (of the table)", "... on the left of the picture":
+        # with one tray, that part of the table
+        of_table = len(tail) > 3 and tail[-3:-1] == ["of", "the"] and tail[-1] in _TABLE_WORDS
+        key = _SIDE_WORDS.get(tail[-4 if of_table else -1]) if tail else None
+        if key is None and sel.key == "central" and (of_table or tail[-1:] in _MIDDLE_TAILS):
+            if sel.anchor is not None or sel.rank != 1 or not _unique(_plain(ref), scene):
+                return None
+            plain = _plain(ref)
+            return [replace(c, anchors=(plain,)), Clause("inside", (TABLE,), None, " ".join(tail))]
         side = TABLE_SIDE.get(key) if key is not None else None
+        if (
+            c.relation == "inside"
+            and side in PART_SIDES
+            and not of_table
+            and sel.anchor is None
+            and sel.rank == 1
+            and sel.key == key
+            and not c.part
+            and _unique(_plain(ref), scene)
+        ):
+            # "in the tray on the left" with one tray: the left part of the tray
+            return [replace(c, anchors=(_plain(ref),), part=(side,))]
         if (
             side is None
             or sel.anchor is not None
             or sel.rank != 1
             or sel.key != key
             or c.relation not in INVERSE  # near or a direction
-            or side in (c.relation, INVERSE[c.relation])
+            or (side in (c.relation, INVERSE[c.relation]) and not of_table)
         ):
             return None
-        plain = replace(ref, selectors=(), text=" ".join(words[: head + 1]))
+        plain = _plain(ref)
         if not _unique(plain, scene):
             return None
-        return [replace(c, anchors=(plain,)), Clause(side, (plain,), None, " ".join(tail))]
+        at = TABLE if of_table else plain  # the table's side, or the object's own
+        return [replace(c, anchors=(plain,)), Clause(side, (at,), None, " ".join(tail))]
     if len(ref.qualifiers) == 1 and not ref.selectors and c.relation == "inside":
         # only a container's: "left of the cup on the plate" is the cup on the plate
         q = ref.qualifiers[0]

@@ -69,6 +69,13 @@ _SAME = (
 )
 
 
+#: "it" / "them" as the object of a relation ("right of it", "next to them")
+_ANCHOR_PRONOUN = (
+    r"(?:of|to|from|near|below|above|under|beneath|beside|by|than|behind|past|over|with|"
+    r"under|around|left|right) (?:it|them)\b"
+)
+
+
 @dataclass(frozen=True)
 class Rewrite:
     """One rule: ``pattern`` (compiled) replaced by ``replacement`` (a template or a
@@ -166,11 +173,14 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
-    # "put it left of the mug, no wait, right of it": the speaker's last word counts
+    # "put it below the mug, no wait, put it right of the tray": the speaker's last word
+    # counts. Where the new place names the old one's object ("..., no wait, right of it")
+    # the parser takes the old clauses back itself (cursor.CORRECTIONS) and keeps "it".
     _rule(
         r"^.*\b(?:no wait|wait no|wait|no actually|actually no|actually|sorry|i mean|"
         r"scratch that|correction|on second thought|on second thoughts|change of plans?)"
-        r"\s*[,.;:!]+\s*(?=[a-z])|^.*[.,;!?]\s*no\s*[,.;:!]+\s*(?=[a-z])",
+        r"\s*[,.;:!]+\s*(?=[a-z])(?!.*\b" + _ANCHOR_PRONOUN + r")"
+        r"|^.*[.,;!?]\s*no\s*[,.;:!]+\s*(?=[a-z])(?!.*\b" + _ANCHOR_PRONOUN + r")",
         "",
         "no wait, put the duck below the tray instead",
     ),
@@ -547,8 +557,9 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\bthe (?!(?:left|right|top|bottom|near|far|front|back|upper|lower|outer|inner|north|"
         r"south|east|west|northern|southern|eastern|western|nearest|closest|farthest|furthest|"
         r"very|same|other|opposite|long|short|sharp|cutting|leading|image|picture|photo|"
-        r"photograph|frame|camera|table|tabletop|desk|workspace|screen|view)\b)([a-z]+) (edge|rim|"
-        r"border|lip)s?\b(?! of\b)",
+        r"photograph|frame|camera|table|tabletop|desk|workspace|screen|view|empty|free|open|"
+        r"vacant|clear|unoccupied|remaining|middle|centre|center)\b)([a-z]+) (edge|rim|"
+        r"border|lip|corner)s?\b(?! of\b)",
         r"the \2 of the \1",
         "put it on the tray edge",
     ),
@@ -649,7 +660,7 @@ REWRITES: tuple[Rewrite, ...] = (
     _rule(
         r"\b(?:(?:at|on|along|to|toward|towards|by|in|into) )?the (?:(?:outer|opposite) )?"
         r"(?:(?:edge|border|rim|corner|boundary)(?: of the (?:table|tabletop|desk|workspace))?|"
-        r"side of the (?:table|tabletop|desk|workspace)) "
+        r"(?:side|end) of the (?:table|tabletop|desk|workspace)) "
         r"(?:that is |which is )?(?:furthest from|farthest from|furthest away from|farthest away "
         r"from|away from) (?!the (?:camera|robot|viewer|observer)\b)" + NP_END,
         r"outside the table and far from \1",
@@ -659,7 +670,8 @@ REWRITES: tuple[Rewrite, ...] = (
     # along the table's border ("outside" the table), near the ball
     _rule(
         r"\b(?:(?:at|on|along|to|toward|towards|by|in|into) )?the (?:(?:outer|closest|nearest) )?"
-        r"(?:edge|border|rim|corner|boundary)(?: of the (?:table|tabletop|desk|workspace))? "
+        r"(?:(?:edge|border|rim|corner|boundary)(?: of the (?:table|tabletop|desk|workspace))?|"
+        r"(?:end|side) of the (?:table|tabletop|desk|workspace)) "
         r"(?:that is |which is )?(?:nearest to|nearest|closest to|closest|near to|near|next to|"
         r"by|beside|nearer to|nearer|closer to) (?!the (?:camera|robot|viewer|observer)\b)"
         + NP_END,

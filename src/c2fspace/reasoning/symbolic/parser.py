@@ -36,8 +36,10 @@ from functools import cache
 from c2fspace.core.errors import ParseError
 from c2fspace.reasoning.symbolic.clauses import ClauseParser
 from c2fspace.reasoning.symbolic.cursor import (
+    ALTERNATIVES,
     AMOUNTS,
     CONJ,
+    CORRECTIONS,
     FILLERS,
     ITS,
     LENGTH_UNITS,
@@ -62,6 +64,7 @@ from c2fspace.reasoning.symbolic.lexicon import (
     tokenize,
 )
 from c2fspace.reasoning.symbolic.query import (
+    PART_SIDES,
     Clause,
     Distance,
     Qualifier,
@@ -78,6 +81,71 @@ NEGATED = {"near": "far", "far": "near", "inside": "outside", "outside": "inside
 
 def _on_table(c: Clause) -> bool:
     return c.relation == "inside" and all(a.noun == "table" for a in c.anchors)
+
+
+#: the first word of a table part that may name a part of the container before it
+_PART_LEADS = frozenset({"in", "into", "inside", "at", "on", "toward", "towards"})
+
+
+def _names_part(inside: Clause, c: Clause) -> bool:
+    """Whether ``c``, right after ``inside``, names a side of its container: a part of
+    the table said without "of the table" ("..., in the top left corner") or a side of
+    the container itself ("..., on its left side", "..., towards the bottom of it")."""
+    if c.relation not in PART_SIDES or c.distance is not None:
+        return False
+    words = c.text.split()
+    if c.anchors == inside.anchors:
+        return True  # inside X and left of X cannot both hold: the left of X's inside
+    return (
+        c.anchors == (TABLE,)
+        and bool(words)
+        and words[0] in _PART_LEADS
+        and not {"table", "image", "picture", "photo"} & set(words)
+    )
+
+
+def _fold_parts(
+    clauses: list[Clause], conj_before: list[bool]
+) -> tuple[list[Clause], list[bool], bool]:
+    """ "inside the tray, in the top left corner": the table part right after an
+    "inside" clause is that part of its container (``Clause.part``); the clauses and
+    their conjunction flags with the parts folded in, and whether any was."""
+    out: list[Clause] = []
+    flags: list[bool] = []
+    folded = False
+    # (a table part read from the object's own words has no conjunction flag)
+    conj_before = [*conj_before, *[True] * (len(clauses) - len(conj_before))]
+    i = 0
+    while i < len(clauses):
+        c = clauses[i]
+        j = i + 1
+        if (
+            c.relation == "inside"
+            and not c.part
+            and c.distance is None
+            and len(c.anchors) == 1
+            and c.anchors[0].noun != "table"
+        ):
+            while (
+                j < len(clauses)
+                and j - i <= 2
+                and _names_part(c, clauses[j])
+                and clauses[j].text == clauses[i + 1].text
+                and clauses[j].relation not in {x.relation for x in clauses[i + 1 : j]}
+            ):
+                j += 1
+        if j > i + 1:
+            part = tuple(x.relation for x in clauses[i + 1 : j])
+            try:
+                c = replace(c, part=part, text=f"{c.text}, {clauses[i + 1].text}")
+            except ParseError:  # "left and right": not one part
+                j = i + 1
+            else:
+                folded = True
+        out.append(c)
+        flags.append(conj_before[i])
+        i = j
+    return out, flags, folded
 
 
 @cache
@@ -152,7 +220,24 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         pending: Distance | None = None
         pending_from: Reference | None = None
         saw_conj = False
+        alternative: str | None = None
         while not self.end():
+            if clauses and pending is None and self.match(CORRECTIONS):
+                # "left of the plate, no wait, right of it": the speaker's last word counts
+                mark = self.i
+                while self.take(CORRECTIONS) is not None or self.take(CONJ) is not None:
+                    pass  # "- actually, on second thought, ..."
+                self.taken_back = clauses[-1].anchors[0] if clauses[-1].anchors else None
+                said = " ".join(self.t[mark : self.i])
+                taken = "; ".join(c.text for c in clauses)
+                self.skipped.append(f"taken back after {said!r}: {taken}")
+                clauses, conj_before, saw_conj = [], [], False
+                continue
+            if clauses and pending is None and self.match(ALTERNATIVES):
+                # "left of the plate, or maybe below it": the first place offered is used
+                alternative = " ".join(self.t[self.i :])
+                self.i = len(self.t)
+                break
             if self.take(CONJ):
                 saw_conj = True
                 continue
@@ -243,6 +328,9 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             keep = [not _on_table(c) for c in clauses]
             clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
             conj_before = [b for b, k in zip(conj_before, keep, strict=True) if k]
+        clauses, conj_before, folded = _fold_parts(clauses, conj_before)
+        if folded:
+            notes.append("read the part of the table after 'inside X' as that part of X")
         outside = {a for c in clauses if c.relation == "outside" for a in c.anchors}
         if outside and any(c.relation == "near" and set(c.anchors) <= outside for c in clauses):
             # "next to the bowl, not inside it": the ring just outside is already near it
@@ -300,6 +388,8 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         if negated:
             clauses = [self._negated(c, target) for c in clauses]
             notes.append("read 'not " + "/".join(NEGATED) + "' as the opposite")
+        if alternative is not None:
+            notes.append(f"used the first of the places offered; not used: {alternative!r}")
         if self.skipped:
             notes.append("ignored: " + "; ".join(self.skipped))
         other = None

@@ -16,12 +16,16 @@ from c2fspace.reasoning.symbolic.lexicon import RELATIONS
 
 __all__ = ["Reference", "Selector", "Qualifier", "Distance", "Clause", "Query"]
 
+#: the sides of an object's interior a place inside it can keep to (Clause.part)
+PART_SIDES = ("left", "right", "above", "below")
+
 SELECTOR_KEYS = (
     "left",
     "right",
     "top",
     "bottom",
     "middle",
+    "central",
     "largest",
     "smallest",
     "closest",
@@ -173,12 +177,16 @@ class Clause:
             two: ``(toward, origin)``, the direction pointing from origin to toward.
         distance: for directional relations, the centre-to-centre distance.
         text: the words of this segment.
+        part: for "inside" only, the sides of the anchor's interior that the place keeps
+            to, as direction relations in image axes ("in the top left corner of the
+            tray": ``("above", "left")``); empty: anywhere inside.
     """
 
     relation: str
     anchors: tuple[Reference, ...]
     distance: Distance | None = None
     text: str = ""
+    part: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.relation not in RELATIONS:
@@ -187,6 +195,16 @@ class Clause:
             raise ParseError(f"relation {self.relation!r} needs a reference object")
         if self.relation == "along" and len(self.anchors) != 2:
             raise ParseError('"along" needs two objects: the direction of A from B')
+        if self.part and (
+            self.relation != "inside"
+            or not set(self.part) <= set(PART_SIDES)
+            or {"left", "right"} <= set(self.part)
+            or {"above", "below"} <= set(self.part)
+        ):
+            raise ParseError(
+                f"a part {self.part!r} of {self.relation!r}: only 'inside' takes a part, "
+                f"at most one of left/right and one of above/below"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {
@@ -195,6 +213,8 @@ class Clause:
         }
         if self.distance is not None:
             d["distance"] = self.distance.to_dict()
+        if self.part:
+            d["part"] = list(self.part)
         return d
 
 
@@ -251,7 +271,9 @@ class Query:
         """A short paraphrase, for error messages: what the parser understood."""
         parts = []
         for c in self.clauses:
-            s = f"{c.relation}({', '.join(a.text or a.noun for a in c.anchors)})"
+            names = ", ".join(a.text or a.noun for a in c.anchors)
+            part = f", its {' '.join(c.part)} part" if c.part else ""
+            s = f"{c.relation}({names}{part})"
             if c.distance is not None:
                 d = c.distance
                 s += f" at {d.factor:g} x dist({d.between[0].text}, {d.between[1].text})"

@@ -16,6 +16,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     EVERYTHING,
     FOLLOW_MODIFIERS,
     GENERIC_HEADS,
+    IMAGE_NOUNS,
     IMAGE_SIDES,
     IMAGE_WORDS,
     IN_IMAGE,
@@ -44,6 +45,7 @@ from c2fspace.reasoning.symbolic.lexicon import (
     singular,
 )
 from c2fspace.reasoning.symbolic.query import (
+    SELECTOR_KEYS,
     Qualifier,
     Reference,
     Selector,
@@ -57,6 +59,21 @@ COLLECTIVES = frozenset(
 
 class ReferenceParser(Cursor):
     """An object phrase: ``[det] modifiers* NOUN post-modifiers*`` → :class:`Reference`."""
+
+    def _of_the_table(self, k: int) -> int:
+        """Length in tokens of "of the table" / "of the picture" at offset ``k`` from the
+        cursor, or 0 ("of the tray" names an object: a relation, not a position)."""
+        if self.peek(k) != "of" or self.peek(k + 1) != "the":
+            return 0
+        save = self.i
+        self.i += k + 2
+        try:
+            if self.peek() == "table":
+                return 3
+            m = self.match(IMAGE_NOUNS)
+            return 2 + m[1] if m is not None else 0
+        finally:
+            self.i = save
 
     def reference(
         self,
@@ -166,7 +183,14 @@ class ReferenceParser(Cursor):
                 if inner is not None and not inner.plural:
                     inner = None  # "on the left of the mug": a side of it, not a pick
                 key = str(s[0])
-                if inner is not None and key in ("left", "right", "top", "bottom", "middle"):
+                if inner is not None and key in (
+                    "left",
+                    "right",
+                    "top",
+                    "bottom",
+                    "middle",
+                    "central",
+                ):
                     sel = Selector(key, rank or 1)
                 elif inner is not None and isinstance(s[0], int):
                     sel = Selector("left", int(s[0]))
@@ -245,6 +269,15 @@ class ReferenceParser(Cursor):
         while True:
             pos = self.position_here()
             rel_here = self.match(RELATION_PHRASES)
+            of_table = self._of_the_table(pos[1]) if pos is not None and allow_qualifier else 0
+            if pos is not None and of_table:
+                # "left of the ball in the middle of the table": which ball, not a part of
+                # the table (not for the object to move: "put the ball in the middle of the
+                # table" says where it goes)
+                self.i += pos[1] + of_table
+                selectors.append(Selector(str(pos[0]), rank or 1))
+                rank = None
+                continue
             if (
                 pos is not None
                 and self.peek(pos[1]) not in POS_BLOCKERS
@@ -366,6 +399,8 @@ class ReferenceParser(Cursor):
                 q = self._relation_qualifier(depth)
                 if q is not None:
                     quals.append(q)
+                    while self._and_also(depth, selectors, quals):
+                        pass  # "the ball that is not in the box and is lower"
                     ref = self._finish(
                         start, canon, color, attributes, selectors, size, rank, plural, quals
                     )
@@ -395,6 +430,45 @@ class ReferenceParser(Cursor):
             return None
         self.i += n + 1
         return int(value)
+
+    def _and_also(self, depth: int, selectors: list[Selector], quals: list[Qualifier]) -> bool:
+        """After a relation qualifier, "and is lower" / "and (is) on the left" / "and is
+        closest to the duck" / "and is not in the box": one more thing the object is,
+        appended to ``selectors`` or ``quals`` (True), else False (position unchanged)."""
+        save = self.i
+        if not self.accept("and"):
+            return False
+        self.accept("that") or self.accept("which")
+        said_is = self.accept("is") or self.accept("are") or self.accept("sits")
+        after_is = self.i
+        self.accept("the")
+        sup = self.match(SUPERLATIVES)
+        if said_is and sup is not None and str(sup[0]) in SELECTOR_KEYS:
+            after = self.peek(sup[1])
+            if after is None or after in (",", "and", "but", "while"):
+                self.i += sup[1]  # "... and is lower", "... and is the leftmost"
+                selectors.append(Selector(str(sup[0])))
+                return True
+        self.i = after_is
+        pos = self.position_here()
+        if pos is not None and self.peek(pos[1]) not in POS_BLOCKERS:
+            self.i += pos[1]  # "... and on the left"
+            selectors.append(Selector(str(pos[0])))
+            return True
+        prox = self.match(PROXIMITY_PHRASES)
+        if prox is not None:
+            self.i += prox[1]  # "... and closest to the domino"
+            anchor = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+            if anchor is not None:
+                selectors.append(Selector(str(prox[0]), 1, anchor))
+                return True
+            self.i = after_is
+        q = self._relation_qualifier(depth) if said_is else None
+        if q is not None:  # "... and is not in the box", "... and is in the tray"
+            quals.append(q)
+            return True
+        self.i = save
+        return False
 
     def _relation_qualifier(self, depth: int) -> Qualifier | None:
         """A relation that narrows the noun before it ("the mug in the tray", "the

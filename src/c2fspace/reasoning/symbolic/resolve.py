@@ -429,6 +429,24 @@ def container_interior(obj: SceneObject) -> np.ndarray:
     return convex_hull_image(mask)
 
 
+def interior_part(obj: SceneObject, part: tuple[str, ...]) -> np.ndarray:
+    """bool (H, W): the part of ``obj``'s interior (:func:`container_interior`) on the
+    sides ``part`` of its middle, in image axes ("left", "right", "above", "below"):
+    one side is that half of its bounding box, two sides ("above", "left") its quarter,
+    "in the top left corner of the tray". Empty ``part``: the whole interior."""
+    inner = container_interior(obj)
+    if not part or not inner.any():
+        return inner
+    ys, xs = np.nonzero(inner)
+    cx, cy = (xs.min() + xs.max()) / 2.0, (ys.min() + ys.max()) / 2.0
+    h, w = inner.shape
+    gx, gy = np.arange(w)[None, :], np.arange(h)[:, None]
+    keep = np.ones((h, w), dtype=bool)
+    for side in part:
+        keep &= {"left": gx <= cx, "right": gx >= cx, "above": gy <= cy, "below": gy >= cy}[side]
+    return inner & keep
+
+
 # ----------------------------------------------------------------------------- selectors
 
 
@@ -516,15 +534,41 @@ def _apply_selector(
         key = -np.array([o.area for o in objs], dtype=np.float64)
     elif s.key == "smallest":
         key = np.array([o.area for o in objs], dtype=np.float64)
-    else:  # middle: nearest the group's median x
-        key = np.abs(cents[:, 0] - np.median(cents[:, 0])) + 1e-3 * np.abs(
-            cents[:, 1] - np.median(cents[:, 1])
-        )
+    elif s.key == "central":
+        key = _central_key(cents, scene)
+    else:
+        key = _middle_key(cents)
     order = np.argsort(key, kind="stable")
     rank = s.rank - 1 if s.rank > 0 else len(objs) + s.rank
     if not 0 <= rank < len(objs):
         return []
     return [objs[int(order[rank])]]
+
+
+#: a group whose centroids spread at least this many times more down the image than
+#: across it is a column: its middle is the median down it (else across it)
+COLUMN_SPREAD = 2.0
+
+
+def _middle_key(cents: np.ndarray) -> np.ndarray:
+    """Rank key of "the middle X" for centroids ``cents`` (n, 2), image pixels (x, y): the
+    distance to the group's median x (y in a column, :data:`COLUMN_SPREAD`), the other
+    axis breaking ties."""
+    spread = np.ptp(cents, axis=0)
+    axis = 1 if spread[1] >= COLUMN_SPREAD * spread[0] else 0
+    other = 1 - axis
+    return np.abs(cents[:, axis] - np.median(cents[:, axis])) + 1e-3 * np.abs(
+        cents[:, other] - np.median(cents[:, other])
+    )
+
+
+def _central_key(cents: np.ndarray, scene: Scene) -> np.ndarray:
+    """Rank key of "the X in the middle (of the table)" for centroids ``cents`` (n, 2),
+    image pixels (x, y): the distance to the workspace's centroid (the table's middle)."""
+    ys, xs = np.nonzero(scene.workspace_mask())
+    h, w = scene.shape
+    centre = np.array([xs.mean(), ys.mean()]) if len(xs) else np.array([w / 2.0, h / 2.0])
+    return np.linalg.norm(cents - centre[None, :], axis=1)
 
 
 # ----------------------------------------------------------------------------- colour

@@ -51,7 +51,7 @@ from c2fspace.reasoning.symbolic.pixel_maps import (
     union_of,
 )
 from c2fspace.reasoning.symbolic.query import Clause
-from c2fspace.reasoning.symbolic.resolve import container_interior
+from c2fspace.reasoning.symbolic.resolve import container_interior, interior_part
 
 __all__ = [
     "Grounding",
@@ -369,8 +369,8 @@ def _relation_field(rel: str, obj: SceneObject, g: Grounding, clause: Clause) ->
         return _region(d, -np.inf, reach, g)
     if rel == "far":
         return _far_field([obj], g)
-    if rel == "inside":
-        return _region(_signed_distance(container_interior(obj)), -np.inf, 0.0, g)
+    if rel == "inside":  # "in the top left corner of the tray": that part of it
+        return _region(_signed_distance(interior_part(obj, clause.part)), -np.inf, 0.0, g)
     if rel == "outside":
         hull = container_interior(obj) | obj.mask
         width = _clip(ex.outside[0] * _size(obj), ex.outside[1] * k, ex.outside[2] * k)

@@ -20,12 +20,14 @@ from c2fspace.core.scene import SceneObject
 from c2fspace.reasoning.symbolic.grounding import DIRECTIONS, Grounding, centre
 from c2fspace.reasoning.symbolic.pixel_maps import distance_to
 from c2fspace.reasoning.symbolic.query import Clause
-from c2fspace.reasoning.symbolic.resolve import container_interior
+from c2fspace.reasoning.symbolic.resolve import container_interior, interior_part
 
 __all__ = ["Check", "check_physical", "check_semantic"]
 
 #: Share of the region that may lie on objects it should not touch.
 OVERLAP_TOLERANCE = 0.02
+#: "in the top left corner of the tray": the share of the region in that part of it
+PART_SHARE = 0.6
 
 
 @dataclass(frozen=True)
@@ -214,7 +216,16 @@ def _check_relation(
         return good, f"the region's centre is {d:.0f} px from it (far: at least {0.5 * dmax:.0f})"
     if rel == "inside":
         frac = float((container_interior(obj) | obj.mask)[mask].mean())
-        return frac >= 0.9, f"{100 * frac:.0f}% of the region lies within it (inside: at least 90%)"
+        if frac < 0.9 or not clause.part:
+            return frac >= 0.9, (
+                f"{100 * frac:.0f}% of the region lies within it (inside: at least 90%)"
+            )
+        share = float(interior_part(obj, clause.part)[mask].mean())
+        where = " ".join(clause.part)
+        return share >= PART_SHARE, (
+            f"{100 * frac:.0f}% of the region lies within it, {100 * share:.0f}% in its "
+            f"{where} part (at least {100 * PART_SHARE:.0f}%)"
+        )
     if rel == "outside":
         frac = 1.0 - float(container_interior(obj)[mask].mean())
         return frac >= 0.95, f"{100 * frac:.0f}% of the region lies outside it (at least 95%)"
