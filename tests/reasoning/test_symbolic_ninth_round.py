@@ -254,3 +254,36 @@ def test_a_one_phrase_that_fits_nothing_is_still_an_error() -> None:
 
     with pytest.raises(ObjectNotFoundError, match="no red tray"):
         program("put it between the plate and the tray, the red one", "0000")
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 0000: tray 1, red cylinder 2, plate 5, ball 6, domino 7
+        ("put it so that it touches the plate", {"near:5"}),
+        ("put it so it just touches the plate", {"near:5"}),
+        ("put it anywhere on the table except near the tray", {"far:1"}),
+        ("put it anywhere on the table except in the tray", {"outside:1"}),
+        ("put it to the plate's immediate left", {"left:5"}),
+        ("put it flush against the tray's right side", {"right:1"}),
+        ("put it inside the tray's left half", {"inside:1.left"}),
+        ("put it in the tray's top left quarter", {"inside:1.above.left"}),
+        ("put it on the plate's left half", {"inside:5.left"}),
+        ("put it on the left half of the plate", {"inside:5.left"}),
+        # a side is still beside it
+        ("put it on the tray's left side", {"left:1"}),
+        ("put it on the left side of the plate", {"left:5"}),
+        ("put it near the red capsule", {"near:2"}),
+        ("put it near the black and white ball", {"near:6"}),
+        ("put it near the white and black domino", {"near:7"}),
+    ],
+)
+def test_probe_forms(text: str, want: set[str]) -> None:
+    assert program(text, "0000") == frozenset(want)
+
+
+def test_black_and_white_before_a_plural_is_still_two_colours() -> None:
+    from c2fspace.core.errors import ObjectNotFoundError
+
+    with pytest.raises(ObjectNotFoundError, match="no black"):
+        program("put it between the black and white balls", "0004")

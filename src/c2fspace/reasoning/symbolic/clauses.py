@@ -44,6 +44,8 @@ from c2fspace.reasoning.symbolic.query import (
 MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
 #: "in / inside / into / within the left half of X": a part of X's interior
 IN_WORDS = frozenset({"in", "inside", "into", "within"})
+#: the part nouns that lie within an object after "on" too ("on the plate's left half")
+INNER_NOUNS = frozenset({"half", "quarter", "section", "portion", "area", "part"})
 #: the nouns that name a part of an object's interior ("the top left corner of the tray")
 PART_NOUNS = frozenset(
     {"corner", "part", "half", "section", "area", "portion", "region", "quarter", "side", "end"}
@@ -345,14 +347,13 @@ class ClauseParser(Cursor):
         first, *rest = str(side[0]).split("+")
         text = self.span(start)
         parts = (first, *rest)
-        if (
-            lead_words[:1]
-            and lead_words[0] in IN_WORDS
-            and PART_NOUNS & set(side_words)
-            and set(parts) <= set(PART_SIDES)
-            and ref.noun != "table"
-        ):
-            # "in the tray's bottom right corner": that part of the tray's interior
+        inner = bool(lead_words[:1]) and (
+            (lead_words[0] in IN_WORDS and bool(PART_NOUNS & set(side_words)))
+            or (lead_words[0] in ("on", "onto") and bool(INNER_NOUNS & set(side_words)))
+        )
+        if inner and set(parts) <= set(PART_SIDES) and ref.noun != "table":
+            # "in the tray's bottom right corner", "on the plate's left half": that part of
+            # the object's inside or top
             return Clause("inside", (ref,), self.distance(), text, part=parts)
         for rel in rest:
             self.extra.append(Clause(rel, (ref,), None, text))
@@ -411,17 +412,17 @@ class ClauseParser(Cursor):
     def inner_part_clause(
         self, start: int, words: list[str], sides: str, d: Distance | None
     ) -> Clause | None:
-        """ "in the top left corner of the tray", "inside the left half of the box": a
-        part of the object's interior (``Clause.part``), when ``words`` (the phrase read)
-        open with "in" and name a part and the object is not the table; the cursor is
-        after the phrase. None (cursor unchanged) otherwise."""
+        """ "in the top left corner of the tray", "on the left half of the plate": a part
+        of the object's interior (``Clause.part``), when ``words`` (the phrase read) open
+        with "in" and name a part (or with "on" and a half, a quarter ...) and the object
+        is not the table; the cursor is after the phrase. None (cursor unchanged)
+        otherwise."""
         parts = tuple(sides.split("+"))
-        if (
-            not words
-            or words[0] not in IN_WORDS
-            or not PART_NOUNS & set(words)
-            or not set(parts) <= set(PART_SIDES)
-        ):
+        inner = bool(words) and (
+            (words[0] in IN_WORDS and bool(PART_NOUNS & set(words)))
+            or (words[0] in ("on", "onto") and bool(INNER_NOUNS & set(words)))
+        )
+        if not inner or not set(parts) <= set(PART_SIDES):
             return None
         save = self.i
         ref = self.reference(required=False)

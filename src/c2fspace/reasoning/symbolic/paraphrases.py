@@ -173,6 +173,16 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
+    # "the black and white ball" (a checkered ball, a dotted domino): a white thing with
+    # black on it, one object (a plural noun after it is two colours of a pair:
+    # "between the black and white cylinders")
+    _rule(
+        r"\b(?:black(?: and |-and-| ?& ?|/)white|white(?: and |-and-| ?& ?|/)black) "
+        r"(?=(?:soccer |foot |checkered |chequered |spotted |dotted )?(?:[a-z]*[^s\W]|[a-z]*ss)\b"
+        r"(?! (?:and|or)\b))",
+        "white ",
+        "put it near the black and white ball",
+    ),
     # "put it below the mug, no wait, put it right of the tray": the speaker's last word
     # counts. Where the new place names the old one's object ("..., no wait, right of it")
     # the parser takes the old clauses back itself (cursor.CORRECTIONS) and keeps "it".
@@ -784,12 +794,36 @@ REWRITES: tuple[Rewrite, ...] = (
         "put ",
         "could you find a spot for the duck close to the plate?",
     ),
+    # "anywhere on the table except near the tray": far from it
+    _rule(
+        r"\b(?:anywhere|somewhere|any place|anyplace|wherever)(?: (?:on|in) the (?:table|desk|"
+        r"tabletop|workspace|picture|image))? (?:but|except|other than|apart from|besides|not) "
+        r"(?:near|next to|close to|by|beside|around|right by|anywhere near) (?=(?:the|a) )",
+        "far from ",
+        "put the duck anywhere on the table except near the tray",
+    ),
     # "anywhere but the tray": off it
     _rule(
-        r"\b(?:anywhere|somewhere|any place|anyplace|wherever) (?:but|except|other than|apart from"
+        r"\b(?:anywhere|somewhere|any place|anyplace|wherever)(?: (?:on|in) the (?:table|desk|"
+        r"tabletop|workspace|picture|image))? (?:but|except|other than|apart from"
         r"|besides|not) (?:on |in |inside |into |onto )?(?=(?:the|a) )",
         "outside ",
         "put the duck anywhere but the tray",
+    ),
+    # "so that it touches the plate", "so it just touches the plate": touching it
+    _rule(
+        r"\b(?:so (?:that )?)?it (?:just |barely |lightly )?(?:touches|touch|is touching|rests "
+        r"against|leans against|is resting against|is leaning against|abuts|is flush against)"
+        r"(?= (?:the|a) )",
+        "touching",
+        "put it so that it touches the plate",
+    ),
+    # "the plate's immediate left": the plate's left
+    _rule(
+        r"'s (?:immediate|direct|exact|very|nearest) (?=(?:left|right|top|bottom|front|back|"
+        r"upper|lower|far|near)\b)",
+        "'s ",
+        "put it to the plate's immediate left",
     ),
     # "avoid the tray and put the duck ...": every placement keeps off the objects
     _rule(
