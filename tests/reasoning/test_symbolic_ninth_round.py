@@ -287,3 +287,32 @@ def test_black_and_white_before_a_plural_is_still_two_colours() -> None:
 
     with pytest.raises(ObjectNotFoundError, match="no black"):
         program("put it between the black and white balls", "0004")
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # p002, a row: red 1, green 2, blue cube 3, yellow 4 blocks; "block" is 1, 2, 4
+        ("p002", "put it right of the block to the right of the green block", {"right:4"}),
+        ("0004", "put it below the ball to the left of the domino", {"below:4"}),
+        # with one tray the direction is a second place, as before
+        ("0000", "put it left of the tray below the plate", {"left:1", "below:5"}),
+        # and when it narrows to no single object
+        ("0004", "put it below the ball right of the domino", {"below:2+3+4", "right:7"}),
+    ],
+)
+def test_a_direction_right_after_an_anchor_may_say_which(
+    scene_id: str, text: str, want: set[str]
+) -> None:
+    assert program(text, scene_id) == frozenset(want)
+
+
+def test_the_object_in_a_direction_is_the_one_beside_it_when_clearly_nearer() -> None:
+    # p002: red (x 119) and green (x 230) blocks both lie left of the blue cube (x 339)
+    assert program("put it below the block that is left of the blue cube", "p002") == frozenset(
+        {"below:2"}
+    )
+    # yellow (x 450): green 220 px and red 331 px away, neither clearly the one beside it
+    assert program("put it below the block that is left of the yellow block", "p002") == (
+        frozenset({"below:1+2"})
+    )

@@ -108,6 +108,7 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
     goes instead (:attr:`Query.destination`); likewise the words after a reference
     that name one object of its kind without them say where it goes
     (:func:`anchor_reading`), unless the clauses it makes cannot hold together."""
+    query = _narrowed(query, scene)
     query = _destination_reading(query, scene)
     split = anchor_reading(query, scene)
     if split is not query:
@@ -157,6 +158,21 @@ def _ground(query: Query, scene: Scene) -> Grounding:
     if moved is not None:
         target = moved
     return Grounding(query, scene, resolved, target, scene_unit(scene))
+
+
+def _narrowed(query: Query, scene: Scene) -> Query:
+    """``query.narrowed``'s query when its plain anchor names several objects of the
+    scene and the qualified anchor one ("right of the block to the right of the green
+    block" with three blocks), else ``query``."""
+    if query.narrowed is None:
+        return query
+    plain, qualified, other = query.narrowed
+    try:
+        several = len(resolve_reference(plain, scene).objects) > 1
+        one = several and len(resolve_reference(qualified, scene).objects) == 1
+    except ObjectNotFoundError:
+        return query
+    return other if one else query
 
 
 def _destination_reading(query: Query, scene: Scene) -> Query:

@@ -87,6 +87,49 @@ def _on_table(c: Clause) -> bool:
 _PART_LEADS = frozenset({"in", "into", "inside", "at", "on", "toward", "towards"})
 
 
+#: the relations a clause right after an anchor may narrow it by
+_NARROWING = frozenset({"left", "right", "above", "below"})
+
+
+def _narrowed_reading(
+    clauses: list[Clause],
+    conj_before: list[bool],
+    target: Reference | None,
+    text: str,
+    notes: list[str],
+) -> tuple[Reference, Reference, Query] | None:
+    """ "right of the block to the right of the green block": the reading where the
+    second direction, right after the first clause's one anchor with no "and" or comma,
+    says which block (see :attr:`Query.narrowed`); None when no clause is so placed."""
+    for i in range(1, len(clauses)):
+        prev, c = clauses[i - 1], clauses[i]
+        if (
+            i < len(conj_before)
+            and not conj_before[i]
+            and c.relation in _NARROWING
+            and c.distance is None
+            and not c.part
+            and len(c.anchors) == 1
+            and c.anchors[0].noun != "table"
+            and prev.relation not in ("between", "along")
+            and prev.distance is None
+            and len(prev.anchors) == 1
+            and prev.anchors[0].noun != "table"
+            and not prev.anchors[0].plural
+            and c.text not in prev.text
+        ):
+            plain = prev.anchors[0]
+            qualified = replace(
+                plain,
+                qualifiers=plain.qualifiers + (Qualifier(c.relation, c.anchors[0]),),
+                text=f"{plain.text} {c.text}",
+            )
+            kept = [*clauses[: i - 1], replace(prev, anchors=(qualified,)), *clauses[i + 1 :]]
+            note = f"read '{c.text}' as which {plain.word or plain.noun} is meant"
+            return plain, qualified, Query(tuple(kept), target, text, (*notes, note))
+    return None
+
+
 def _names_part(inside: Clause, c: Clause) -> bool:
     """Whether ``c``, right after ``inside``, names a side of its container: a part of
     the table said without "of the table" ("..., in the top left corner") or a side of
@@ -403,7 +446,10 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 self.text,
                 (*notes, "read every relation as where the object goes"),
             )
-        return Query(tuple(clauses), target, self.text, tuple(notes), destination=other)
+        narrowed = _narrowed_reading(clauses, conj_before, target, self.text, notes)
+        return Query(
+            tuple(clauses), target, self.text, tuple(notes), destination=other, narrowed=narrowed
+        )
 
     def _negated(self, c: Clause, target: Reference | None) -> Clause:
         """The clause a negated one means ("don't put it near the bowl": far from it)."""

@@ -228,6 +228,13 @@ class Query:
     plate"): there they say where it goes. :func:`.grounding.ground_query` takes it
     when the object to move is the only one of its kind without them, so that the
     words could not have been there to tell it apart. Not part of the program.
+
+    ``narrowed`` is the other reading of a direction right after an anchor, with no
+    "and" or comma between ("right of the block to the right of the green block"):
+    the direction says which block (a qualifier of the anchor) instead of a second
+    place; ``(plain, qualified, query)``, the anchor without and with it and the query
+    that reads it so. The grounding takes it when the plain anchor names several
+    objects and the qualified one names one. Not part of the program.
     """
 
     clauses: tuple[Clause, ...]
@@ -235,6 +242,7 @@ class Query:
     text: str = ""
     notes: tuple[str, ...] = field(default=())
     destination: Query | None = field(default=None, compare=False)
+    narrowed: tuple[Reference, Reference, Query] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if not self.clauses:

@@ -384,7 +384,24 @@ def _apply_qualifier(
         # "the block next to the duck" is the one nearest it (and "far" the farthest)
         return [others[int(np.argmax(scores))]]
     keep = [o for o, s in zip(others, scores, strict=True) if s > 0.5]
+    if len(keep) > 1 and q.relation in ("left", "right", "above", "below"):
+        # "the block left of the cube" with two blocks on its left: the one beside it,
+        # when it is clearly the nearer (the far one is left of the near one too)
+        gaps = sorted((min(_gap(o, a) for a in anchor.objects), i) for i, o in enumerate(keep))
+        if gaps[0][0] <= BESIDE_SHARE * gaps[1][0]:
+            return [keep[gaps[0][1]]]
     return keep
+
+
+#: of several objects in a direction from an anchor, the nearest is "the one" in that
+#: direction when its centre is at most this share of the next one's distance away
+BESIDE_SHARE = 0.6
+
+
+def _gap(obj: SceneObject, anchor: SceneObject) -> float:
+    """Centre-to-centre distance in pixels."""
+    (ox, oy), (ax, ay) = obj.centroid, anchor.centroid
+    return float(np.hypot(ox - ax, oy - ay))
 
 
 def _relation_score(relation: str, obj: SceneObject, anchor: SceneObject, scene: Scene) -> float:
