@@ -316,3 +316,30 @@ def test_the_object_in_a_direction_is_the_one_beside_it_when_clearly_nearer() ->
     assert program("put it below the block that is left of the yellow block", "p002") == (
         frozenset({"below:1+2"})
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 7000: red tray 1 (holds the block 4, the cylinder 6 and the ball 8), jenga 7,
+        # duck 9, plate 10
+        ("put it adjacent to the wooden plank", {"near:7"}),
+        ("put it off to the side of the yellow dish", {"near:10"}),
+        ("put it abutting the crate", {"near:1"}),
+        # a container word never names a block (box's kindred noun)
+        ("put it near the crate", {"near:1"}),
+        (
+            "move the blue block out of the tray and put it next to the plate",
+            {"outside:1", "near:10"},
+        ),
+        ("take the ball out of the tray and place it left of the duck", {"outside:1", "left:9"}),
+        (
+            "remove the cylinder from the tray, putting it below the plate",
+            {"outside:1", "below:10"},
+        ),
+        ("take it out of the tray and put it left of the duck", {"outside:1", "left:9"}),
+        ("pick up the ball and put it next to the plate", {"near:10"}),
+    ],
+)
+def test_pybullet_table_forms(text: str, want: set[str]) -> None:
+    assert program(text, "7000") == frozenset(want)

@@ -810,6 +810,13 @@ REWRITES: tuple[Rewrite, ...] = (
         "outside ",
         "put the duck anywhere but the tray",
     ),
+    # "remove the cylinder from the tray, putting it below the plate": out of the tray
+    _rule(
+        r"\b(?:remove|take|lift|pull|get) (it|them|(?:the|a) (?:[a-z]+ ){0,3}?[a-z]+) "
+        r"(?:out of|from|off of|off) (?=(?:the|a) )",
+        r"move \1 out of ",
+        "remove the cylinder from the tray, putting it below the plate",
+    ),
     # "so that it touches the plate", "so it just touches the plate": touching it
     _rule(
         r"\b(?:so (?:that )?)?it (?:just |barely |lightly )?(?:touches|touch|is touching|rests "

@@ -311,7 +311,11 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             if clause is None:
                 if self._skip() or self.take(FILLERS):
                     continue
-                if self.peek() in VERBS and (not clauses or target is None):
+                if self.peek() in VERBS and (
+                    not clauses or target is None or self.peek(1) in ("it", "them")
+                ):
+                    # ("move the block out of the tray and put it next to the plate": the
+                    # second command's pronoun is the same object, both places hold)
                     # "in the photo, place the cup ...": the command after some filler;
                     # "pick up the ball and put it ...": the second verb keeps the object;
                     # "to the right of the domino, please put the cube": the place first

@@ -22,7 +22,7 @@ from c2fspace.core.masks import polygon_mask
 from c2fspace.core.scene import Scene, SceneObject
 from c2fspace.reasoning.symbolic.lexicon import COLOURS, NOUNS, tokenize
 from c2fspace.reasoning.symbolic.query import Qualifier, Reference, Selector
-from c2fspace.reasoning.symbolic.words import word_groups
+from c2fspace.reasoning.symbolic.words import word_groups, word_set
 
 __all__ = ["Resolved", "resolve_reference", "object_colour", "same_noun", "TABLE"]
 
@@ -110,6 +110,19 @@ def outline(obj: SceneObject) -> str | None:
         return None
     fill = float(cv2.contourArea(hull)) / float(w * h)
     return "square" if fill >= SQUARE_FILL else "round" if fill <= ROUND_FILL else None
+
+
+#: words for a box that only a container can be ("the crate" is never a block)
+CONTAINER_WORDS = word_set("container_words")
+
+
+def _kind_contradicts(ref: Reference, obj: SceneObject) -> bool:
+    """Whether ``obj``, named only loosely by ``ref`` (a broader, kindred or related
+    label), cannot be what the words say: another outline than the noun's ("the round
+    one"), or not a container for a container word ("the crate" and a block)."""
+    if ref.word in CONTAINER_WORDS and not obj.is_container:
+        return True
+    return _shape_contradicts(ref.noun, obj)
 
 
 def _shape_contradicts(noun: str, obj: SceneObject) -> bool:
@@ -211,7 +224,9 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
     levels: dict[float, list[SceneObject]] = {}
     for obj in scene.objects:
         lv = same_noun(obj.label, ref.noun)
-        if lv is not None and not (lv >= BROADER and _shape_contradicts(ref.noun, obj)):
+        if lv is not None and lv >= BROADER and _kind_contradicts(ref, obj):
+            continue
+        if lv is not None:
             levels.setdefault(lv, []).append(obj)
     if not levels:
         raise _not_found(ref, scene, f"no {ref.noun}")
