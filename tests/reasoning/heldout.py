@@ -13,6 +13,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-e [--show]  # ... and fresh_sentences_e.txt
     python tests/reasoning/heldout.py --fresh-f [--show]  # ... and fresh_sentences_f.txt
     python tests/reasoning/heldout.py --fresh-g [--show]  # ... and fresh_sentences_g.txt
+    python tests/reasoning/heldout.py --fresh-h [--show]  # ... and fresh_sentences_h.txt
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ FRESH_D = Path(__file__).parent / "data" / "fresh_sentences_d.txt"
 FRESH_E = Path(__file__).parent / "data" / "fresh_sentences_e.txt"
 FRESH_F = Path(__file__).parent / "data" / "fresh_sentences_f.txt"
 FRESH_G = Path(__file__).parent / "data" / "fresh_sentences_g.txt"
+FRESH_H = Path(__file__).parent / "data" / "fresh_sentences_h.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -154,6 +156,7 @@ def main(argv: list[str]) -> int:
         "--fresh-e": FRESH_E,
         "--fresh-f": FRESH_F,
         "--fresh-g": FRESH_G,
+        "--fresh-h": FRESH_H,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)

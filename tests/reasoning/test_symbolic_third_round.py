@@ -33,6 +33,7 @@ from heldout import (  # noqa: E402
     FRESH_E,
     FRESH_F,
     FRESH_G,
+    FRESH_H,
     check,
     load_items,
     program,
@@ -264,6 +265,8 @@ FRESH_E_KNOWN_FAILURES = frozenset({41})
 FRESH_F_KNOWN_FAILURES = frozenset({42, 48})
 #: batch G (stop 27) measured 74 / 79 when first run, before that stop's changes
 FRESH_G_KNOWN_FAILURES: frozenset[int] = frozenset()
+#: batch H (stop 28) measured 82 / 82 when first run, before that stop's other changes
+FRESH_H_KNOWN_FAILURES: frozenset[int] = frozenset()
 
 
 @pytest.mark.parametrize(
@@ -276,6 +279,7 @@ FRESH_G_KNOWN_FAILURES: frozenset[int] = frozenset()
         (FRESH_E, 74, FRESH_E_KNOWN_FAILURES),
         (FRESH_F, 51, FRESH_F_KNOWN_FAILURES),
         (FRESH_G, 79, FRESH_G_KNOWN_FAILURES),
+        (FRESH_H, 82, FRESH_H_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:
