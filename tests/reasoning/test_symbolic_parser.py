@@ -303,7 +303,6 @@ def test_unlisted_noun_after_a_relation_is_an_object(instruction: str, expected:
         "put the elephant",
         "blah blah blah",
         "left of the mug zorp",  # a stray word after a complete reference is no object
-        "put it near the edge",  # a place word, not an object
         "move the stapler and wobble it",
     ],
 )

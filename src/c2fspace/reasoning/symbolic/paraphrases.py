@@ -33,6 +33,13 @@ NP_END = (
     r"just|about|please|if|for|from|than|of)\b))"
 )
 
+#: a position adjective as the side a position phrase names ("the upper two": on the top)
+_POSITION_SIDE = {
+    "upper": "top", "lower": "bottom", "leftmost": "left", "rightmost": "right",
+    "topmost": "top", "bottommost": "bottom",
+}  # fmt: skip
+#: "double" and "triple" as the grammar's factors ("twice", "three times")
+_TIMES = {"double": "twice", "triple": "three times", "thrice": "three times"}
 #: clock directions seen from above, 12 o'clock at the top of the picture
 _CLOCK = {
     12: "top", 1: "upper right", 2: "upper right", 3: "right", 4: "lower right",
@@ -59,8 +66,9 @@ _HALF_OF = {
 _ALIGNED = (
     r"(?:so (?:that )?it (?:is |lines up |sits )?)?"
     r"(?:(?:roughly|about|approximately|exactly|directly|right|more or less|perfectly) )?"
+    r"(?:(?:vertically|horizontally) )?"
     r"(?:level|in line|in a line|aligned|lined up|lines up|line up|even|flush|in the same row|"
-    r"in the same line) with "
+    r"in the same line)(?: (?:vertically|horizontally))? with "
 )
 #: "at the same height as", "on the same row as"
 _SAME = (
@@ -173,6 +181,14 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
+    # "near the edge", "along the border": the table's ("of the table" left unsaid)
+    _rule(
+        r"\b(?<!table )(?<!tray )(?<!bowl )(?<!box )(?<!plate )"
+        r"(the (?:(?:near|nearest|closest|far|farthest|furthest|left|right|top|bottom|upper|lower|"
+        r"front|back) )?(?:edge|edges|border|perimeter|boundary))\b(?! of\b)(?!'s)",
+        r"\1 of the table",
+        "put it near the edge",
+    ),
     # "the black and white ball" (a checkered ball, a dotted domino): a white thing with
     # black on it, one object (a plural noun after it is two colours of a pair:
     # "between the black and white cylinders")
@@ -317,8 +333,9 @@ REWRITES: tuple[Rewrite, ...] = (
     _rule(
         r"\b" + NP_WORDS + r" (?:(?:that|which)(?: is|'s| s| sits| stands| lies) )?"
         r"(?:all |off |out )?(?:by itself|on its own|alone|isolated|apart from the others|away "
-        r"from the others|apart from the rest|away from the rest|separate from the others)"
-        r"(?=\s*(?:$|[,.;:!?]|(?:and|but|then|please|so)\b))",
+        r"from the others|apart from the rest|away from the rest|separate from the others|"
+        r"not (?:next to|near|beside|with|close to|by) (?:the )?(?:others|other ones|rest))"
+        r"(?=\s*(?:$|[,.;:!?]|(?:and|but|then|please|so|on|at|in|towards?)\b))",
         lambda m: re.sub(r"^(the|a) ", r"\1 lone ", m.group(1)),
         "put the lego near the domino that's all by itself",
     ),
@@ -781,6 +798,34 @@ REWRITES: tuple[Rewrite, ...] = (
         _other_than,
         "put the mug next to the yellow object other than the mug",
     ),
+    # "avoiding the domino", "without touching the tray", "it must not touch the tray",
+    # "make sure it does not touch the tray", "don't let it touch the tray": every region
+    # keeps off the scene's objects already (the free space, the footprint's placement),
+    # so these add nothing; read as "far" they would send the object across the table
+    # ("left of the plate and avoid the domino" moved 340 px from the plate's side)
+    _rule(
+        r",? (?:(?:and|but|while) )?(?:(?:please )?(?:make sure|making sure|ensure|ensuring|"
+        r"be sure|check) (?:that )?it (?:does not|doesn't|doesnt|won't|will not|is not|isn't) "
+        r"|(?:do not|don't|dont|never) let it |it (?:must|should|shall|may|can) (?:not|never) "
+        r"|it (?:mustn't|shouldn't|can't|cannot) |(?:without|not|never) (?:it )?)"
+        r"(?:touch|touching|touches|hit|hitting|bump into|bumping into|contact|contacting|"
+        r"collide with|colliding with|knock|knocking|knock over|knocking over|overlap|"
+        r"overlapping) " + NP_WORDS + r"(?=\s*(?:$|[,.;!?]|and\b|but\b))"
+        r"|,? (?:(?:and|but|while) )?(?:avoid|avoiding|steer clear of|steering clear of|"
+        r"keep clear of|keeping clear of|staying clear of|stay clear of) "
+        + NP_WORDS
+        + r"(?=\s*(?:$|[,.;!?]|and\b|but\b))",
+        "",
+        "put the duck near the plate, avoiding the domino",
+    ),
+    # "the ring with the purple colour", "the block of a dark red colour", "the bowl in a
+    # pink shade": the colour as an adjective (read as "the ring coloured purple")
+    _rule(
+        r" (?:with|of|in|having|that has|which has) (?:a |the |an )?([a-z]+(?: [a-z]+)?) "
+        r"(?:colou?r|colou?ring|hue|shade|tint|tone|finish|paint)\b",
+        _appositive_colour,
+        "put it near the ring with the purple colour",
+    ),
     # "the cylinder, which is red": the red cylinder
     _rule(
         r" ?, (?:which|that) (?:is|are) ([a-z]+(?: (?:or|and) [a-z]+)?)(?=\s*(?:$|[,.;!?]))",
@@ -809,6 +854,67 @@ REWRITES: tuple[Rewrite, ...] = (
         r"|besides|not) (?:on |in |inside |into |onto )?(?=(?:the|a) )",
         "outside ",
         "put the duck anywhere but the tray",
+    ),
+    # "the left two dominoes", "the top three balls": the two dominoes on the left
+    _rule(
+        r"\bthe (left|right|top|bottom|upper|lower|leftmost|rightmost|topmost|bottommost) "
+        r"(two|three|four|five|2|3|4|5) ([a-z]+s)\b",
+        lambda m: (
+            f"the {m.group(2)} {m.group(3)} on the {_POSITION_SIDE.get(m.group(1), m.group(1))}"
+        ),
+        "put it between the left two dominoes",
+    ),
+    # "the rightmost one among the blocks", "the biggest one of the bowls": of them
+    _rule(
+        r"\b([a-z]+most|first|second|third|last|biggest|largest|smallest|tallest|nearest|"
+        r"closest|farthest|furthest|highest|lowest|top|bottom|left|right|upper|lower) "
+        r"(?:one )?(?:among|amongst|out of|from among|of) (?:all )?(the|these|those) ",
+        r"\1 of \2 ",
+        "put it left of the rightmost one among the blocks",
+    ),
+    # "left of the cylinder, which is below the cube": what the cylinder is (not a second
+    # place); the comma dropped, the clause reads as the cylinder's qualifier
+    _rule(
+        r" ?, (?=(?:which|that) (?:is|are|sits|lies|stands) (?:(?:just|directly|right) )?"
+        r"(?:(?:to the |on the )?(?:left|right) of|above|below|under|beneath|behind|in front of|"
+        r"next to|beside|near|inside|in|on) )",
+        " ",
+        "put it left of the cylinder, which is below the blue cube",
+    ),
+    # "the item located at the bottom right", "the ball that is in the top left corner":
+    # the position phrase right after the noun (a relative clause wants a relation)
+    _rule(
+        r"\b(?:that is|which is|that's|that sits|that lies|located|positioned|situated|"
+        r"sitting|lying|placed|found) (?=(?:at|in|on|over|towards?) the (?:(?:top|bottom|upper|"
+        r"lower|far|near) )?(?:top|bottom|upper|lower|left|right|middle|centre|center)"
+        r"(?: (?:corner|side|edge|part|half|end|area|section|row))?\b(?! of\b)(?!-))",
+        "",
+        "put it near the item located at the bottom right",
+    ),
+    # "the block (that is) second from the left": the ordinal before the noun
+    _rule(
+        r"\b(the) ((?:(?!(?:that|which|is|of|and|to)\b)[a-z]+ ){0,2}?[a-z]+),? "
+        r"(?:(?:that|which) is |that's |which's )?"
+        r"(first|second|third|fourth|fifth|sixth|last|next to last|second to last|"
+        r"\d+(?:st|nd|rd|th)) (?:one )?((?:counting )?from the (?:left|right|top|bottom))\b",
+        r"\1 \3 \2 \4",
+        "put it beside the block that is second from the left",
+    ),
+    # "on the left relative to the bowl", "to the left with respect to the cylinder",
+    # "above, relative to the plate": a side and the object it is taken from
+    _rule(
+        r"\b(left|right|top|bottom|north|south|east|west|front|back)((?:[ -]hand)?(?: side)?)"
+        r",? (?:relative to|with respect to|in relation to|compared to|compared with|"
+        r"with reference to|in reference to|wrt|w\.r\.t\.?) ",
+        r"\1\2 of ",
+        "put it on the left relative to the white bowl",
+    ),
+    _rule(
+        r"\b(above|below|under|beneath|underneath|over|behind|higher|lower),? "
+        r"(?:relative to|with respect to|in relation to|compared to|compared with|"
+        r"with reference to|in reference to|wrt|w\.r\.t\.?) ",
+        lambda m: m.group(1) + (" than " if m.group(1) in ("higher", "lower") else " "),
+        "put it above, relative to the plate",
     ),
     # "remove the cylinder from the tray, putting it below the plate": out of the tray
     _rule(
@@ -937,6 +1043,61 @@ REWRITES: tuple[Rewrite, ...] = (
         + r" (is|are) from (?:it|them)\b",
         r"\1 \2, at the same distance as \3 \4 from \2",
         "right of the upper bear, the same distance away as the lower bear is from it",
+    ),
+    # "the same distance from the plate as the domino is from the tray": as far from
+    _rule(
+        r"\b(?:(?:at|by|with) )?(?:the )?same (?:distance|gap) (?:away )?(?:from|to) "
+        + NP
+        + r" as "
+        + NP
+        + r" (is|are) (from|to) (?=(?:the|a) )",
+        r"as far from \1 as \2 \3 from ",
+        "put it the same distance from the plate as the domino is from the tray",
+    ),
+    # "as far from the plate as from the domino", "as close to X as to Y": equidistant
+    _rule(
+        r"\bas (?:far|close|near) (?:away )?(?:from|to) "
+        + NP
+        + r",? as (?:from|to) (?=(?:the|a) )",
+        r"equidistant from \1 and ",
+        "put it as far from the plate as from the domino",
+    ),
+    # "at double the distance from the plate that the domino is": twice as far from it
+    _rule(
+        r"\b(?:(?:at|by|with) )?(double|twice|triple|thrice|half|(?:\d+(?:\.\d+)?|two|three|four|"
+        r"five|one and a half) times) the distance (?:away )?from "
+        + NP
+        + r" (?:that|as|which) "
+        + NP
+        + r" (is|are)\b(?! from)",
+        lambda m: (
+            f"{_TIMES.get(m.group(1), m.group(1))} as far from {m.group(2)} as "
+            f"{m.group(3)} {m.group(4)}"
+        ),
+        "put it at double the distance from the plate that the domino is",
+    ),
+    # "by the same distance as the jenga block is to its right": from it
+    _rule(
+        r"\b((?:by|at|with) (?:the same distance|the same gap|as much) as "
+        + NP
+        + r" (?:is|are)) (?:to|on) (?:its|their) (?:left|right|top|bottom|side)"
+        r"(?: side)?\b",
+        r"\1 from it",
+        "put it left of the domino by the same distance as the jenga block is to its right",
+    ),
+    # ", separated from it by twice the distance between A and B": at that distance
+    _rule(
+        r",? (?:separated|spaced|set apart|offset|kept apart|apart) (?:from (?:it|them) )?by "
+        r"(?=(?:twice|double|triple|half|the|a|\d|one|two|three|four|five)\b)",
+        " at ",
+        "right of the plate, separated from it by twice the distance between the tray and the "
+        "domino",
+    ),
+    # "the domino-jenga distance": between them
+    _rule(
+        r"\bthe ([a-z]+)-([a-z]+) (distance|gap|spacing|separation)\b",
+        r"the \3 between the \1 and the \2",
+        "at double the domino-jenga distance",
     ),
     # "further from the box than the bowl is": far from the box ("two times further
     # from ... than ..." is a distance, left alone)

@@ -22,10 +22,20 @@ from c2fspace.reasoning.symbolic.grounding import DIRECTIONS, Grounding
 from c2fspace.reasoning.symbolic.pixel_maps import distance_to, pixel_grid
 from c2fspace.reasoning.symbolic.query import Clause
 
-__all__ = ["plain_support", "relaxed_field", "BAND_REACH", "BAND_FLOOR", "FAR_SHARE"]
+__all__ = [
+    "plain_support",
+    "relaxed_field",
+    "BAND_REACH",
+    "BAND_FLOOR",
+    "FAR_SHARE",
+    "FAR_DIAGONAL",
+]
 
 #: plainly far from X: at least this share of the largest distance from X in free space
 FAR_SHARE = 0.5
+#: ... and its centre at least this share of the table's diagonal away (a third of the
+#: table: "far" from an object in the middle is not just beyond its neighbours)
+FAR_DIAGONAL = 0.35
 #: the preference for pixels near a clause's band decays over this many pixels (at 480 px)
 BAND_REACH = 80.0
 #: ... down to this share of its score inside the band
@@ -78,11 +88,15 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
                 reach = _near_reach(o, g)
                 lo = 0.5 * s._size(g.target) + gap if g.target is not None else -np.inf
                 f = s._plateau(distance_to(o.mask), lo, max(2.0 * reach, lo + reach), soft)
-            else:  # far: at least FAR_SHARE as far as the farthest free pixel
+            else:  # far: at least FAR_SHARE as far as the farthest free pixel, and
+                # FAR_DIAGONAL of the table's diagonal from its centre
                 d = distance_to(o.mask)
                 free = s.allowed_space(g, 0.0)
                 dstar = float(d[free].max()) if free.any() else float(d.max())
                 f = s._plateau(d, FAR_SHARE * dstar, np.inf, soft)
+                cx, cy = o.centroid
+                span = FAR_DIAGONAL * _table_diagonal(g)
+                f = f * s._plateau(np.hypot(xs - cx, ys - cy), span, np.inf, soft)
             per.append(f.astype(np.float32))
         if not per:
             continue
@@ -91,6 +105,16 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
             f = f * p if ref.plural else np.maximum(f, p)
         out *= f
     return out
+
+
+def _table_diagonal(g: Grounding) -> float:
+    """The diagonal of the workspace's bounding box (the image's without one), pixels."""
+    h, w = g.scene.shape
+    ws = g.scene.workspace
+    if ws is not None and ws.any():
+        ys, xs = np.nonzero(ws)
+        return float(np.hypot(xs.max() - xs.min(), ys.max() - ys.min()))
+    return float(np.hypot(w, h))
 
 
 def _near_reach(o: SceneObject, g: Grounding) -> float:
@@ -143,6 +167,22 @@ def _far_within_the_rest(
     return out
 
 
+def _farther(g: Grounding, clause: Clause, room: np.ndarray) -> np.ndarray | None:
+    """float32 (H, W) in [0, 1] for a plain "far from X" clause: the distance to X's
+    mask (the nearest of X's objects for a plural) over its largest value in ``room``
+    (bool (H, W)), capped at 1; None for any other clause or an empty room."""
+    if clause.relation != "far" or clause.distance is not None or not room.any():
+        return None
+    objs = [o for r in clause.anchors if not g.of(r).table for o in g.of(r).objects]
+    if not objs:
+        return None
+    d = np.minimum.reduce([distance_to(o.mask) for o in objs])
+    top = float(d[room].max())
+    if top <= 0.0:
+        return None
+    return np.minimum(d / top, 1.0).astype(np.float32)
+
+
 def relaxed_field(g: Grounding, fields: list[np.ndarray]) -> np.ndarray | None:
     """float32 (H, W): where every clause holds in its plain meaning, the product of the
     closeness to each clause's band, BAND_FLOOR + (1 - BAND_FLOOR) exp(-distance /
@@ -156,15 +196,25 @@ def relaxed_field(g: Grounding, fields: list[np.ndarray]) -> np.ndarray | None:
     reach = BAND_REACH * s._scale(g)
     supports = [plain_support(g, c, f) for c, f in zip(g.query.clauses, fields, strict=True)]
     plain = np.prod(supports, axis=0, dtype=np.float32)
-    near = np.ones(fields[0].shape, dtype=np.float32)
-    for f in fields:
-        band = f >= 0.5
-        if band.any():
-            near *= BAND_FLOOR + (1.0 - BAND_FLOOR) * np.exp(-distance_to(band) / reach)
     if float((plain * allowed).max(initial=0.0)) < 0.5:
         plain = _far_within_the_rest(g, supports, allowed)
         if plain is None:
             return None
+    room = allowed & (plain >= 0.5)
+    near = np.ones(fields[0].shape, dtype=np.float32)
+    farthers = []
+    for c, f in zip(g.query.clauses, fields, strict=True):
+        farther = _farther(g, c, room)
+        if farther is not None:
+            farthers.append(farther)
+            continue
+        band = f >= 0.5
+        if band.any():
+            near *= BAND_FLOOR + (1.0 - BAND_FLOOR) * np.exp(-distance_to(band) / reach)
+    for farther in farthers:
+        # far's band is one spot, maybe across the table from the rest: among the pixels
+        # where the chain holds plainly, the farther the better
+        near *= BAND_FLOOR + (1.0 - BAND_FLOOR) * farther
     out = plain * near
     m = float((out * allowed).max(initial=0.0))
     if m <= 0.0:

@@ -258,7 +258,14 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
         for tier in sorted(tiers):
             if tier == 3 and (0 in tiers or 1 in tiers):
                 break  # the scene has the noun's own kind: a stand-in may not take its colour
-            coloured = coloured_as(ref.color, tiers[tier], scene)
+            own = [o for lv in sorted(levels) if lv <= 1 for o in levels[lv]]
+            if tier == 0 and own and ref.color not in COLOURS:
+                # a shade name that fits an object the noun names by its label or a
+                # synonym: that one, before a broader label closer in shade ("the tan
+                # bowl" is the brown bowl, not the orange "container")
+                coloured = coloured_as(ref.color, own, scene)
+            if not coloured:
+                coloured = coloured_as(ref.color, tiers[tier], scene)
             if coloured or min(levels) >= 3:
                 break
         if not coloured:
@@ -405,12 +412,21 @@ def _apply_qualifier(
         gaps = sorted((min(_gap(o, a) for a in anchor.objects), i) for i, o in enumerate(keep))
         if gaps[0][0] <= BESIDE_SHARE * gaps[1][0]:
             return [keep[gaps[0][1]]]
+        # "the thing left of the green block": the one straight that way, not one up
+        # and to the left of it, when only one lies within ~25 degrees of the direction
+        kept = np.array([s for s in scores if s > 0.5])
+        straight = kept >= STRAIGHT_SCORE
+        if straight.sum() == 1 and np.sort(kept)[-2] < ASKEW_SCORE:
+            return [keep[int(np.argmax(kept))]]
     return keep
 
 
 #: of several objects in a direction from an anchor, the nearest is "the one" in that
 #: direction when its centre is at most this share of the next one's distance away
 BESIDE_SHARE = 0.6
+#: a direction qualifier's scores (0.5 + 0.5 cos of the angle off the direction): "the one"
+#: that way when it alone is within ~25 degrees (0.95) and the others over ~53 (0.8)
+STRAIGHT_SCORE, ASKEW_SCORE = 0.95, 0.8
 
 
 def _gap(obj: SceneObject, anchor: SceneObject) -> float:
