@@ -14,6 +14,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-f [--show]  # ... and fresh_sentences_f.txt
     python tests/reasoning/heldout.py --fresh-g [--show]  # ... and fresh_sentences_g.txt
     python tests/reasoning/heldout.py --fresh-h [--show]  # ... and fresh_sentences_h.txt
+    python tests/reasoning/heldout.py --fresh-i [--show]  # ... and fresh_sentences_i.txt
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ FRESH_E = Path(__file__).parent / "data" / "fresh_sentences_e.txt"
 FRESH_F = Path(__file__).parent / "data" / "fresh_sentences_f.txt"
 FRESH_G = Path(__file__).parent / "data" / "fresh_sentences_g.txt"
 FRESH_H = Path(__file__).parent / "data" / "fresh_sentences_h.txt"
+FRESH_I = Path(__file__).parent / "data" / "fresh_sentences_i.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -157,6 +159,7 @@ def main(argv: list[str]) -> int:
         "--fresh-f": FRESH_F,
         "--fresh-g": FRESH_G,
         "--fresh-h": FRESH_H,
+        "--fresh-i": FRESH_I,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)

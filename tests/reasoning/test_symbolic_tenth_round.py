@@ -166,3 +166,70 @@ def test_far_in_a_plainly_read_chain(peer_tasks, index: int) -> None:
         if not pt.holds(rel, [t.things[i] for i in ids], (x, y), t.table)
     ]
     assert not failed, f"task {index} at {(x, y)}: {failed}"
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 7002: green bowl 1, purple bowl 2, jenga block 8, blue lego 6
+        ("put it below the jenga block's right side", {"below:8", "right:8"}),
+        ("put it below the right side of the jenga block", {"below:8", "right:8"}),
+        ("put it below the jenga block's right-hand side", {"below:8", "right:8"}),
+        ("put it right of the bottom end of the jenga block", {"right:8", "below:8"}),
+        ("put it left of the green bowl's top side", {"left:1", "above:1"}),
+        (
+            "put it below the jenga block's right side and near the blue lego",
+            {"below:8", "right:8", "near:6"},
+        ),
+    ],
+)
+def test_a_side_of_an_object_after_a_perpendicular_relation(text: str, want: set[str]) -> None:
+    assert program(text, "7002") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # 7002: dominoes 3 (left, middle height), 4 (left, top), 5 (alone on the right)
+        ("7002", "put it near the domino that is by itself on the right", {"near:5"}),
+        ("7002", "put it near the domino that is not next to the others", {"near:5"}),
+        ("7002", "put it between the left two dominoes", {"between:3+4"}),
+        # 0005: bears 2 (top) and 3 (bottom), domino 5
+        ("0005", "put it near the plush toy on the bottom", {"near:3"}),
+        ("0005", "put it near the bear at the back", {"near:2"}),
+        ("0005", "put it on the top of the domino", {"inside:5"}),
+    ],
+)
+def test_positions_and_lone_objects(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        ("put it toward the back right", {"inside:T.above", "inside:T.right"}),
+        ("put it in the front-left corner of the table", {"inside:T.below", "inside:T.left"}),
+        ("put it on the far left", {"inside:T.left"}),
+    ],
+)
+def test_back_and_front_corners(text: str, want: set[str]) -> None:
+    assert program(text, "7001") == frozenset(want)
+
+
+def test_an_object_at_the_back_left() -> None:
+    # 7001: balls 2 (in the box, lower right), 3 (top left), 4 (bottom left)
+    assert program("put it near the ball at the back left", "7001") == frozenset({"near:3"})
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("0000", "can u put it rite next to the jenga block", {"near:8"}),
+        ("0000", "put it rt of the plate", {"right:5"}),
+        ("7000", "put it in the red tray on the left side", {"inside:1.left"}),
+        ("7000", "put it in the tray on the left half", {"inside:1.left"}),
+        ("7000", "put it next to the plate on the left side", {"near:10", "left:10"}),
+    ],
+)
+def test_batch_i_misses(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == frozenset(want)

@@ -34,6 +34,7 @@ from heldout import (  # noqa: E402
     FRESH_F,
     FRESH_G,
     FRESH_H,
+    FRESH_I,
     check,
     load_items,
     program,
@@ -261,12 +262,17 @@ FRESH_E_KNOWN_FAILURES = frozenset({41})
 #: 48 / 51. 41 passes since the harness reads one clause with two anchors ("near:2,7")
 #: as the two clauses it is (stop 27); 48 is the same region in another program form
 #: ("below:2 ; below:3" for "below:2+3"); 42 ("below the jenga block's right side": a
-#: possessive side after a relation) does not parse
-FRESH_F_KNOWN_FAILURES = frozenset({42, 48})
+#: possessive side after a relation) parses since stop 28
+FRESH_F_KNOWN_FAILURES = frozenset({48})
 #: batch G (stop 27) measured 74 / 79 when first run, before that stop's changes
 FRESH_G_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: batch H (stop 28) measured 82 / 82 when first run, before that stop's other changes
 FRESH_H_KNOWN_FAILURES: frozenset[int] = frozenset()
+#: batch I (stop 28, written after that stop's changes) measured 42 / 46 when first run;
+#: 3 ("just outside the tray on its right": outside:1 ; right:1, the same band in another
+#: program) and 33 ("left of the domino at the top" with one domino: its upper left, by
+#: design, where the line meant the domino that is at the top) still differ
+FRESH_I_KNOWN_FAILURES = frozenset({3, 33})
 
 
 @pytest.mark.parametrize(
@@ -280,6 +286,7 @@ FRESH_H_KNOWN_FAILURES: frozenset[int] = frozenset()
         (FRESH_F, 51, FRESH_F_KNOWN_FAILURES),
         (FRESH_G, 79, FRESH_G_KNOWN_FAILURES),
         (FRESH_H, 82, FRESH_H_KNOWN_FAILURES),
+        (FRESH_I, 46, FRESH_I_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:

@@ -190,6 +190,8 @@ def _destination_reading(query: Query, scene: Scene) -> Query:
 
 #: the words after a noun that say which side ("on the left", "towards the top"), as
 #: selector keys (TABLE_SIDE turns a key into its relation)
+#: a noun after a side word that names the same side ("on the left side", "... half")
+_SIDE_NOUNS = frozenset({"side", "half", "part", "end", "area", "section", "portion"})
 _SIDE_WORDS = {
     "left": "left",
     "right": "right",
@@ -292,6 +294,8 @@ def _split_anchor(c: Clause, scene: Scene) -> list[Clause] | None:
         words = ref.text.split()
         head = words.index(ref.word) if ref.word in words else -1
         tail = words[head + 1 :] if head >= 0 else []
+        if len(tail) > 1 and tail[-1] in _SIDE_NOUNS and tail[-2] in _SIDE_WORDS:
+            tail = tail[:-1]  # "in the red tray on the left side": its left
         # "near the tray in the middle (of the table)", "... on the left of the picture":
         # with one tray, that part of the table
         of_table = len(tail) > 3 and tail[-3:-1] == ["of", "the"] and tail[-1] in _TABLE_WORDS

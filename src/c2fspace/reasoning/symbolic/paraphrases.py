@@ -38,6 +38,8 @@ _POSITION_SIDE = {
     "upper": "top", "lower": "bottom", "leftmost": "left", "rightmost": "right",
     "topmost": "top", "bottommost": "bottom",
 }  # fmt: skip
+#: a vertical side as its relation ("left of the bowl's top side": and above it)
+_VERTICAL = {"top": "above", "upper": "above", "bottom": "below", "lower": "below"}
 #: "double" and "triple" as the grammar's factors ("twice", "three times")
 _TIMES = {"double": "twice", "triple": "three times", "thrice": "three times"}
 #: clock directions seen from above, 12 o'clock at the top of the picture
@@ -181,6 +183,13 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
+    # "toward the back right", "the front left corner": the camera looks down, the back
+    # is the top of the picture
+    _rule(
+        r"\b(back|rear|front)[- ](left|right)\b",
+        lambda m: ("top " if m.group(1) in ("back", "rear") else "bottom ") + m.group(2),
+        "put it toward the back right",
+    ),
     # "near the edge", "along the border": the table's ("of the table" left unsaid)
     _rule(
         r"\b(?<!table )(?<!tray )(?<!bowl )(?<!box )(?<!plate )"
@@ -854,6 +863,30 @@ REWRITES: tuple[Rewrite, ...] = (
         r"|besides|not) (?:on |in |inside |into |onto )?(?=(?:the|a) )",
         "outside ",
         "put the duck anywhere but the tray",
+    ),
+    # "below the jenga block's right side", "below the right end of the block": below
+    # it and to its right; "left of the bowl's top side": left of it and above it
+    _rule(
+        r"\b(below|under|beneath|underneath|above|over) (?:(the (?:[a-z]+ ){0,3}?[a-z]+) ?'s "
+        r"(left|right)(?:[- ]hand)?|the (left|right)(?:[- ]hand)? (?:side|end|half|part|edge) of "
+        r"(the (?:[a-z]+ ){0,3}?[a-z]+)(?=\s*(?:$|[,.;!?]|(?:and|but|while|near|next|so)\b)))"
+        r"(?: side| end| half| part| edge)?\b",
+        lambda m: (
+            f"{m.group(1)} {m.group(2) or m.group(5)} and to the "
+            f"{m.group(3) or m.group(4)} of {m.group(2) or m.group(5)}"
+        ),
+        "put it below the jenga block's right side",
+    ),
+    _rule(
+        r"\b((?:to the )?(?:left|right) of) (?:(the (?:[a-z]+ ){0,3}?[a-z]+) ?'s "
+        r"(top|bottom|upper|lower)|the (top|bottom|upper|lower) (?:side|end|half|part|edge) of "
+        r"(the (?:[a-z]+ ){0,3}?[a-z]+)(?=\s*(?:$|[,.;!?]|(?:and|but|while|near|next|so)\b)))"
+        r"(?: side| end| half| part| edge)?\b",
+        lambda m: (
+            f"{m.group(1)} {m.group(2) or m.group(5)} and "
+            f"{_VERTICAL[m.group(3) or m.group(4)]} {m.group(2) or m.group(5)}"
+        ),
+        "put it left of the bowl's top side",
     ),
     # "the left two dominoes", "the top three balls": the two dominoes on the left
     _rule(
