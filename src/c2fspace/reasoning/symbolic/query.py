@@ -19,13 +19,11 @@ __all__ = ["Reference", "Selector", "Qualifier", "Distance", "Clause", "Query"]
 #: the sides of an object's interior a place inside it can keep to (Clause.part)
 PART_SIDES = ("left", "right", "above", "below")
 
+#: the selectors that rank by place in the picture ("the leftmost", "the one in the middle")
+POSITION_KEYS = ("left", "right", "top", "bottom", "middle", "central")
+
 SELECTOR_KEYS = (
-    "left",
-    "right",
-    "top",
-    "bottom",
-    "middle",
-    "central",
+    *POSITION_KEYS,
     "largest",
     "smallest",
     "closest",

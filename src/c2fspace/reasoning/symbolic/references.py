@@ -45,6 +45,7 @@ from c2fspace.reasoning.symbolic.lexicon import (
     singular,
 )
 from c2fspace.reasoning.symbolic.query import (
+    POSITION_KEYS,
     SELECTOR_KEYS,
     Qualifier,
     Reference,
@@ -183,14 +184,7 @@ class ReferenceParser(Cursor):
                 if inner is not None and not inner.plural:
                     inner = None  # "on the left of the mug": a side of it, not a pick
                 key = str(s[0])
-                if inner is not None and key in (
-                    "left",
-                    "right",
-                    "top",
-                    "bottom",
-                    "middle",
-                    "central",
-                ):
+                if inner is not None and key in POSITION_KEYS:
                     sel = Selector(key, rank or 1)
                 elif inner is not None and isinstance(s[0], int):
                     sel = Selector("left", int(s[0]))
