@@ -233,3 +233,40 @@ def test_an_object_at_the_back_left() -> None:
 )
 def test_batch_i_misses(scene_id: str, text: str, want: set[str]) -> None:
     assert program(text, scene_id) == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        ("put it NW of the ring", {"above:8", "left:8"}),
+        ("put it to the SE of the pink bowl", {"below:5", "right:5"}),
+        ("put it left-above the ring", {"above:8", "left:8"}),
+        ("put it right-below the pink bowl", {"below:5", "right:5"}),
+        # "right" before a direction with a space is "directly"
+        ("put it right below the pink bowl", {"below:5"}),
+        ("put it right above the ring", {"above:8"}),
+        ("put it up and to the left from the ring", {"above:8", "left:8"}),
+        ("put it towards the north-west of the ring", {"above:8", "left:8"}),
+        ("put it near the cyan pipe", {"near:7"}),
+        ("put it near the cyan barrel", {"near:7"}),
+    ],
+)
+def test_diagonals_and_cylinder_words(text: str, want: set[str]) -> None:
+    assert program(text, "p002") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 7000: tray 1, domino 5, duck 9, plate 10
+        ("Hey, can you place the duck somewhere around the plate's left?", {"left:10"}),
+        ("put it around the plate's right side", {"right:10"}),
+        ("Put the duck left of where the plate is.", {"left:10"}),
+        ("Put the duck where the plate is.", {"inside:10"}),
+        ("put it between where the duck is and where the plate is", {"between:10,9"}),
+        ("The plate should have the duck on its left.", {"left:10"}),
+        ("the tray has to have the duck at its right side", {"right:1"}),
+    ],
+)
+def test_the_place_said_from_the_anchor(text: str, want: set[str]) -> None:
+    assert program(text, "7000") == frozenset(want)

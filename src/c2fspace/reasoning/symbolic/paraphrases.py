@@ -40,6 +40,8 @@ _POSITION_SIDE = {
 }  # fmt: skip
 #: a vertical side as its relation ("left of the bowl's top side": and above it)
 _VERTICAL = {"top": "above", "upper": "above", "bottom": "below", "lower": "below"}
+#: "right below the bowl": its lower right
+_VERTICAL_OF = {"under": "below", "beneath": "below", "over": "above"}
 #: "double" and "triple" as the grammar's factors ("twice", "three times")
 _TIMES = {"double": "twice", "triple": "three times", "thrice": "three times"}
 #: clock directions seen from above, 12 o'clock at the top of the picture
@@ -888,6 +890,25 @@ REWRITES: tuple[Rewrite, ...] = (
         ),
         "put it left of the bowl's top side",
     ),
+    # "left-above the ring", "right-below the bowl": the diagonal, vertical side first
+    # ("right below the bowl" is directly below it)
+    _rule(
+        r"\b(left(?=[- ])|right(?=-))[- ](above|below|under|beneath|over)(?: of)? (?=(?:the|a) )",
+        lambda m: f"{_VERTICAL_OF.get(m.group(2), m.group(2))} {m.group(1)} of ",
+        "put it left-above the ring",
+    ),
+    # "up and to the left from the ring": of it
+    _rule(
+        r"\b((?:up|down|above|below) and (?:to the )?(?:left|right)) from (?=(?:the|a) )",
+        r"\1 of ",
+        "put it up and to the left from the ring",
+    ),
+    # "towards the north-west of the ring": to it
+    _rule(
+        r"\btowards? the (?=(?:north|south|east|west)(?:[- ]?(?:east|west))? of\b)",
+        "to the ",
+        "put it towards the north-west of the ring",
+    ),
     # "the left two dominoes", "the top three balls": the two dominoes on the left
     _rule(
         r"\bthe (left|right|top|bottom|upper|lower|leftmost|rightmost|topmost|bottommost) "
@@ -1219,6 +1240,25 @@ REWRITES: tuple[Rewrite, ...] = (
     # "hand me the mug and put it ...": pick the mug up
     _rule(r"\b(?:hand|give|pass) (?:me|us) ", "pick up ", "hand me the mug and put it"),
     _rule(r"\b(grab|get|fetch|bring|find) (?:me|us) ", r"\1 ", "grab me the mug"),
+    # "the plate should have the duck on its left": put the duck to the plate's left
+    _rule(
+        r"^(\W*)"
+        + NP
+        + r" (?:should|must|needs to|has to|will|ought to)? ?(?:have|has|get|gets) "
+        + NP
+        + r" (?:on|to|at) (?:its|their) (left|right|top|bottom|front|back|far|near)"
+        r"(?:[- ]hand)?(?: side)?\b",
+        lambda m: f"{m.group(1)}put {m.group(3)} on {m.group(2)}'s {m.group(4)}",
+        "the plate should have the duck on its left",
+    ),
+    # "left of where the plate is": of the plate (a relation before it: the object's place)
+    _rule(
+        r"\b(of|from|to|near|beside|by|than|above|below|under|behind|between|and) where "
+        r"((?:the|that|this) (?:[a-z]+ ){0,6}?[a-z]+) (?:is|sits|lies|stands|are)"
+        r"(?: (?:now|currently|right now|at the moment))?\b",
+        r"\1 \2",
+        "put the duck left of where the plate is",
+    ),
     # "put the mug where the domino is", "swap the mug with the domino": in its place
     _rule(
         r"\bwhere ((?:the|that|this) (?:[a-z]+ ){0,6}?[a-z]+) (?:is|sits|lies|stands|was)"
