@@ -270,3 +270,16 @@ def test_diagonals_and_cylinder_words(text: str, want: set[str]) -> None:
 )
 def test_the_place_said_from_the_anchor(text: str, want: set[str]) -> None:
     assert program(text, "7000") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 0010: dominoes 4 and 5, duck 8, mug 9
+        ("put it flanked by the duck and the mug", {"between:8,9"}),
+        ("put it surrounded by the dominoes and the duck", {"between:4+5,8"}),
+        ("put it wedged between the duck and the mug", {"between:8,9"}),
+    ],
+)
+def test_between_words(text: str, want: set[str]) -> None:
+    assert program(text, "0010") == frozenset(want)
