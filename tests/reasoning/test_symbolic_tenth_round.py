@@ -283,3 +283,45 @@ def test_the_place_said_from_the_anchor(text: str, want: set[str]) -> None:
 )
 def test_between_words(text: str, want: set[str]) -> None:
     assert program(text, "0010") == frozenset(want)
+
+
+def _food_scene():
+    """p001's pixels and masks with food and tableware labels (a scene from another
+    domain): bowl 1, pizza 2, cupcake 3, cup 4, donut 5, spoon 6, plate 7, banana 8,
+    apple 9."""
+    from dataclasses import replace
+
+    sc = scene("p001")
+    labels = {
+        1: "bowl", 2: "pizza", 3: "cupcake", 4: "cup", 5: "donut", 6: "spoon", 7: "plate",
+        8: "banana", 9: "apple",
+    }  # fmt: skip
+    return replace(sc, objects=[replace(o, label=labels[o.id]) for o in sc.objects])
+
+
+@pytest.mark.parametrize(
+    ("text", "ids"),
+    [
+        ("put the spoon near the pastry", [{3, 5}, {3}]),
+        ("put it left of the sweets", [{3, 5}]),
+        ("put the spoon near the fruit on the right", [{8}]),
+        ("put it next to the baked good", [{3, 5}, {3}]),
+    ],
+)
+def test_category_words_for_food(text: str, ids: list[set[int]]) -> None:
+    g, _ = read_in_scene(text, _food_scene())
+    (clause,) = g.query.clauses
+    got = {o.id for o in g.of(clause.anchors[0]).objects}
+    assert got in ids
+
+
+def test_the_paper_example_in_a_food_scene() -> None:
+    g, _ = read_in_scene(
+        "place the spoon to the right of the cupcake at twice the distance between the cup "
+        "and the pizza",
+        _food_scene(),
+    )
+    (clause,) = g.query.clauses
+    assert clause.relation == "right"
+    assert [o.id for o in g.of(clause.anchors[0]).objects] == [3]
+    assert clause.distance is not None and clause.distance.factor == 2.0
