@@ -36,3 +36,21 @@ def test_relations_come_from_data() -> None:
 def test_missing_table_names_what_there_is() -> None:
     with pytest.raises(WordTableError, match="has no table 'nope'"):
         words.phrase_table_of("nope")
+
+
+def test_category_members_are_canonical_nouns_or_new_words() -> None:
+    # a member that is another noun's synonym ("cup" for mug, "can" for cylinder) would
+    # become a noun of its own and hide that synonym
+    from c2fspace.reasoning.symbolic.words import load_words
+
+    data = load_words()
+    synonym_of = {
+        word: noun for noun, words in data["nouns"].items() for word in words if word != noun
+    }
+    clashes = {
+        (category, member, synonym_of[member])
+        for category, members in data["categories"].items()
+        for member in members
+        if member in synonym_of and member not in data["nouns"]
+    }
+    assert not clashes, sorted(clashes)
