@@ -188,10 +188,10 @@ def _destination_reading(query: Query, scene: Scene) -> Query:
     return other if len(plain.objects) == 1 else query
 
 
-#: the words after a noun that say which side ("on the left", "towards the top"), as
-#: selector keys (TABLE_SIDE turns a key into its relation)
 #: a noun after a side word that names the same side ("on the left side", "... half")
 _SIDE_NOUNS = frozenset({"side", "half", "part", "end", "area", "section", "portion"})
+#: the words after a noun that say which side ("on the left", "towards the top"), as
+#: selector keys (TABLE_SIDE turns a key into its relation)
 _SIDE_WORDS = {
     "left": "left",
     "right": "right",

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pixel_grid", "distance_to", "distance_inside", "union_of"]
+__all__ = ["pixel_grid", "table_box", "distance_to", "distance_inside", "union_of"]
 
 
 def pixel_grid(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
@@ -14,6 +14,19 @@ def pixel_grid(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     xs = np.arange(w, dtype=np.float32)[None, :]
     ys = np.arange(h, dtype=np.float32)[:, None]
     return xs, ys
+
+
+def table_box(
+    shape: tuple[int, int], workspace: np.ndarray | None = None
+) -> tuple[float, float, float, float]:
+    """The table's box in image pixels, ``(x0, y0, w, h)``: the bounding box of the bool
+    (H, W) ``workspace`` when it has a pixel, else the whole (H, W) image."""
+    if workspace is not None and workspace.any():
+        rows = np.nonzero(workspace.any(axis=1))[0]
+        cols = np.nonzero(workspace.any(axis=0))[0]
+        x0, y0 = float(cols[0]), float(rows[0])
+        return x0, y0, float(cols[-1] - cols[0] + 1), float(rows[-1] - rows[0] + 1)
+    return 0.0, 0.0, float(shape[1]), float(shape[0])
 
 
 def distance_to(mask: np.ndarray) -> np.ndarray:

@@ -19,8 +19,8 @@ import numpy as np
 
 from c2fspace.core.scene import SceneObject
 from c2fspace.reasoning.symbolic.grounding import DIRECTIONS, Grounding
-from c2fspace.reasoning.symbolic.pixel_maps import distance_to, pixel_grid
-from c2fspace.reasoning.symbolic.query import Clause
+from c2fspace.reasoning.symbolic.pixel_maps import distance_to, pixel_grid, table_box
+from c2fspace.reasoning.symbolic.query import Clause, Reference
 
 __all__ = [
     "plain_support",
@@ -108,12 +108,8 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
 
 
 def _table_diagonal(g: Grounding) -> float:
-    """The diagonal of the workspace's bounding box (the image's without one), pixels."""
-    h, w = g.scene.shape
-    ws = g.scene.workspace
-    if ws is not None and ws.any():
-        ys, xs = np.nonzero(ws)
-        return float(np.hypot(xs.max() - xs.min(), ys.max() - ys.min()))
+    """The diagonal of the table's box (the workspace's, else the image's), pixels."""
+    _, _, w, h = table_box(g.scene.shape, g.scene.workspace)
     return float(np.hypot(w, h))
 
 
@@ -154,8 +150,7 @@ def _far_within_the_rest(
             objs = g.of(ref).objects
             if not objs:
                 continue
-            masks = [distance_to(o.mask) for o in objs]
-            d = np.minimum.reduce(masks) if ref.plural else np.maximum.reduce(masks)
+            d = _distance_from(g, ref)
             dstar = float(d[room].max())
             # never nearer than plainly near is far (twice the near reach): "near the tray
             # and far from the tray" stays a contradiction
@@ -167,16 +162,24 @@ def _far_within_the_rest(
     return out
 
 
+def _distance_from(g: Grounding, ref: Reference) -> np.ndarray:
+    """float32 (H, W): each pixel's distance to the objects ``ref`` names (to the nearest
+    of them for a plural, "far from the blocks"; to the farthest for an ambiguous one,
+    which may be any of them). ``ref`` must name at least one object."""
+    masks = [distance_to(o.mask) for o in g.of(ref).objects]
+    return np.minimum.reduce(masks) if ref.plural else np.maximum.reduce(masks)
+
+
 def _farther(g: Grounding, clause: Clause, room: np.ndarray) -> np.ndarray | None:
-    """float32 (H, W) in [0, 1] for a plain "far from X" clause: the distance to X's
-    mask (the nearest of X's objects for a plural) over its largest value in ``room``
-    (bool (H, W)), capped at 1; None for any other clause or an empty room."""
+    """float32 (H, W) in [0, 1] for a plain "far from X" clause: the distance from its
+    anchors (:func:`_distance_from`, the nearest anchor) over its largest value in
+    ``room`` (bool (H, W)), capped at 1; None for any other clause or an empty room."""
     if clause.relation != "far" or clause.distance is not None or not room.any():
         return None
-    objs = [o for r in clause.anchors if not g.of(r).table for o in g.of(r).objects]
-    if not objs:
+    ds = [_distance_from(g, r) for r in clause.anchors if g.of(r).objects]
+    if not ds:
         return None
-    d = np.minimum.reduce([distance_to(o.mask) for o in objs])
+    d = np.minimum.reduce(ds)
     top = float(d[room].max())
     if top <= 0.0:
         return None

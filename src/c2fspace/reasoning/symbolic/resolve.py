@@ -255,10 +255,10 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
         for lv in sorted(levels):
             tiers.setdefault(_tier(lv), []).extend(levels[lv])
         coloured: list[SceneObject] = []
+        own = [o for lv in sorted(levels) if lv <= 1 for o in levels[lv]]
         for tier in sorted(tiers):
             if tier == 3 and (0 in tiers or 1 in tiers):
                 break  # the scene has the noun's own kind: a stand-in may not take its colour
-            own = [o for lv in sorted(levels) if lv <= 1 for o in levels[lv]]
             if tier == 0 and own and ref.color not in COLOURS:
                 # a shade name that fits an object the noun names by its label or a
                 # synonym: that one, before a broader label closer in shade ("the tan
@@ -405,7 +405,8 @@ def _apply_qualifier(
     if q.relation in ("near", "far"):
         # "the block next to the duck" is the one nearest it (and "far" the farthest)
         return [others[int(np.argmax(scores))]]
-    keep = [o for o, s in zip(others, scores, strict=True) if s > 0.5]
+    kept = scores > 0.5
+    keep = [o for o, k in zip(others, kept, strict=True) if k]
     if len(keep) > 1 and q.relation in ("left", "right", "above", "below"):
         # "the block left of the cube" with two blocks on its left: the one beside it,
         # when it is clearly the nearer (the far one is left of the near one too)
@@ -414,10 +415,9 @@ def _apply_qualifier(
             return [keep[gaps[0][1]]]
         # "the thing left of the green block": the one straight that way, not one up
         # and to the left of it, when only one lies within ~25 degrees of the direction
-        kept = np.array([s for s in scores if s > 0.5])
-        straight = kept >= STRAIGHT_SCORE
-        if straight.sum() == 1 and np.sort(kept)[-2] < ASKEW_SCORE:
-            return [keep[int(np.argmax(kept))]]
+        ks = np.sort(scores[kept])
+        if ks[-1] >= STRAIGHT_SCORE and ks[-2] < ASKEW_SCORE:
+            return [keep[int(np.argmax(scores[kept]))]]
     return keep
 
 

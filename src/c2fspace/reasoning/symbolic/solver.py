@@ -48,6 +48,7 @@ from c2fspace.reasoning.symbolic.pixel_maps import (
     distance_inside,
     distance_to,
     pixel_grid,
+    table_box,
     union_of,
 )
 from c2fspace.reasoning.symbolic.query import Clause
@@ -525,11 +526,7 @@ def _table_field(
     workspace's bounding box when the scene has one (the table inside a floor border),
     else of the image."""
     xs, ys = pixel_grid(shape)
-    x0, y0, w, h = 0.0, 0.0, float(shape[1]), float(shape[0])
-    if workspace is not None and workspace.any():
-        rows, cols = np.nonzero(workspace.any(axis=1))[0], np.nonzero(workspace.any(axis=0))[0]
-        x0, y0 = float(cols[0]), float(rows[0])
-        w, h = float(cols[-1] - cols[0] + 1), float(rows[-1] - rows[0] + 1)
+    x0, y0, w, h = table_box(shape, workspace)
     xs, ys = xs - x0, ys - y0
     if rel == "left":
         return np.exp(-0.5 * ((xs - w / 6) / (w / 8)) ** 2 - 0.5 * ((ys - h / 2) / (h / 3)) ** 2)
