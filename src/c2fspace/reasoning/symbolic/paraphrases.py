@@ -38,8 +38,6 @@ _POSITION_SIDE = {
     "upper": "top", "lower": "bottom", "leftmost": "left", "rightmost": "right",
     "topmost": "top", "bottommost": "bottom",
 }  # fmt: skip
-#: a vertical side as its relation ("left of the bowl's top side": and above it)
-_VERTICAL = {"top": "above", "upper": "above", "bottom": "below", "lower": "below"}
 #: "right below the bowl": its lower right
 _VERTICAL_OF = {"under": "below", "beneath": "below", "over": "above"}
 #: "double" and "triple" as the grammar's factors ("twice", "three times")
@@ -886,7 +884,7 @@ REWRITES: tuple[Rewrite, ...] = (
         r"(?: side| end| half| part| edge)?\b",
         lambda m: (
             f"{m.group(1)} {m.group(2) or m.group(5)} and "
-            f"{_VERTICAL[m.group(3) or m.group(4)]} {m.group(2) or m.group(5)}"
+            f"{_SIDE_OF[m.group(3) or m.group(4)]} {m.group(2) or m.group(5)}"
         ),
         "put it left of the bowl's top side",
     ),
