@@ -63,6 +63,7 @@ __all__ = [
     "resolve_weights",
     "Refiner",
     "RefinerSpec",
+    "anchored_selection",
     "centre_map",
     "otsu_mask",
     "prepare_image",
@@ -83,6 +84,37 @@ _CACHE_SIZE = 8
 #: only orders pixels within (nearly) equally probable superpixels; the mask is
 #: Otsu's threshold of the refined superpixel probabilities alone
 CENTRE_WEIGHT = 0.05
+#: A refined mask may grow to this many times the coarse region (or one mean
+#: superpixel, when the region is smaller). Beyond it the network found nothing to
+#: refine toward (a prior smaller than a superpixel gives near-flat probabilities,
+#: and their Otsu threshold splits the whole table). The mask is then the
+#: superpixels under the coarse region, and the trace says so.
+ANCHOR_GROWTH = 10.0
+
+
+def anchored_selection(
+    selected: np.ndarray, index: SuperpixelIndex, coarse: CoarseRegion, radius: np.ndarray
+) -> tuple[np.ndarray, bool]:
+    """Otsu's superpixels ``selected`` (bool (N,)), or, when they cover more than
+    :data:`ANCHOR_GROWTH` times the coarse region (at least one mean superpixel), the
+    superpixels under it: ``(selection, replaced)``.
+
+    ``radius`` is the coarse maps' nearest-ellipse radius at the working resolution
+    (float32 (h, w), at most 1 inside an ellipse); an ellipse too thin to hold a
+    working pixel contributes the superpixel under its centre.
+    """
+    counts = index.counts
+    inside = (radius <= 1.0).ravel()
+    under = np.bincount(index.flat, weights=inside, minlength=index.n) > 0
+    (h, w), (big_h, big_w) = index.shape, coarse.shape
+    for e in coarse.ellipses:  # the centre, (X + 0.5) * w / W - 0.5 in working pixels
+        x = int(np.clip(round((e.cx + 0.5) * w / big_w - 0.5), 0, w - 1))
+        y = int(np.clip(round((e.cy + 0.5) * h / big_h - 0.5), 0, h - 1))
+        under[index.labels[y, x]] = True
+    limit = ANCHOR_GROWTH * max(float(inside.sum()), float(counts.mean()))
+    if float(counts[selected].sum()) <= limit:
+        return selected, False
+    return under, True
 
 
 @dataclass(eq=False)
@@ -567,7 +599,9 @@ class Refiner:
         probability = prepared.project(node_prob)
         # Otsu over the superpixels weighted by their pixels at full resolution: the
         # threshold otsu_mask(probability) finds, without a histogram of every pixel
-        mask = prepared.project(np.asarray(otsu_select(node_prob, prepared.pixel_counts()), bool))
+        selected = np.asarray(otsu_select(node_prob, prepared.pixel_counts()), bool)
+        selected, anchored = anchored_selection(selected, prepared.index, coarse, maps[1])
+        mask = prepared.project(selected)
         if self.centre_weight > 0:
             # constant inside a superpixel, the map would place its maximum (the
             # placement point) anywhere in the best superpixels; a small share of
@@ -586,6 +620,7 @@ class Refiner:
                 "n_edges": prepared.graph.num_edges,
                 "needs_distance": needs_distance,
                 "object_mask": object_mask is not None and self.uses_objects,
+                "mask": "coarse superpixels" if anchored else "otsu",
                 "seconds": {
                     "prepare": t1 - t0,
                     "coarse_features": t2 - t1 - seconds["network"],
