@@ -277,7 +277,8 @@ def test_the_place_said_from_the_anchor(text: str, want: set[str]) -> None:
     [
         # 0010: dominoes 4 and 5, duck 8, mug 9
         ("put it flanked by the duck and the mug", {"between:8,9"}),
-        ("put it surrounded by the dominoes and the duck", {"between:4+5,8"}),
+        # three objects are one set (the middle of them all; stop 29)
+        ("put it surrounded by the dominoes and the duck", {"between:4+5+8"}),
         ("put it wedged between the duck and the mug", {"between:8,9"}),
     ],
 )

@@ -480,14 +480,15 @@ class ClauseParser(Cursor):
             anchor = self.clauses[-1].anchors[0] if self.clauses else self.taken_back
             return Clause(relation, (anchor,), None, self.span(start))
         if relation == "between":
-            pair = self.elliptic_pair()
-            if pair is not None:  # "between the red and green blocks"
-                return Clause("between", pair, None, self.span(start))
+            listed = self.elliptic_list()
+            if listed is not None:  # "between the red and green blocks"
+                return Clause("between", listed, None, self.span(start))
             a = self.reference(required=False, bare_open=True)
             if a is None:
                 self.i = save
                 return None
             a = self._apposition(a) or a  # "between the plate, the blue one, and the tray"
+            middle = self._listed_between()  # "between the duck, the jenga block and ..."
             mark = self.i
             if self.peek() == "," and self.peek(1) in ("and", "to"):
                 self.i += 1
@@ -498,7 +499,9 @@ class ClauseParser(Cursor):
             if joined:
                 b = self.reference(bare_open=True)
                 b = self._apposition(b) or b  # "... and the tray, the grey one"
-                anchors: tuple[Reference, ...] = (a, b)
+                anchors: tuple[Reference, ...] = (a, *middle, b)
+            elif middle:
+                anchors = (a, *middle)
             elif a.plural:
                 anchors = (a,)
             else:
@@ -517,7 +520,7 @@ class ClauseParser(Cursor):
             # "near the bottom of the image", "above the bottom edge of the table", "along
             # the table's left edge": that part of the table
             return Clause(part, (TABLE,), None, self.span(start))
-        pair = self.elliptic_pair()
+        pair = self.elliptic_list()
         first = pair[0] if pair else self.reference(required=False, bare_open=True)
         if first is None or (
             first.noun == "table" and relation == "near" and EDGE_WORDS & set(self.t[save:rel_end])
@@ -532,8 +535,10 @@ class ClauseParser(Cursor):
             if same is not None:  # "the tray (the grey one)": the same object, said again
                 anchors_list[-1] = same
                 continue
+            either = self.peek() == "or" or self.t[self.i : self.i + 2] == [",", "or"]
             if self.accept("and") or self.accept("or") or self.accept(","):
                 self.accept("also")
+                self.accept("or")
                 if self.match(RELATION_PHRASES) or self.match(ALONG_PHRASES):
                     self.i = mark
                     break
@@ -544,6 +549,9 @@ class ClauseParser(Cursor):
                 if nxt is None:
                     self.i = mark
                     break
+                if either:  # "the box or crate", "the ring or the cylinder on the right"
+                    anchors_list[-1] = _either(anchors_list[-1], nxt)
+                    continue
                 anchors_list.append(nxt)
             else:
                 break
@@ -563,12 +571,27 @@ class ClauseParser(Cursor):
         if (
             relation == "inside"
             and words & MIDDLE_WORDS
-            and (len(anchors_list) == 2 or (len(anchors_list) == 1 and anchors_list[0].plural))
+            and (len(anchors_list) >= 2 or (len(anchors_list) == 1 and anchors_list[0].plural))
         ):
-            # "in the middle of the ring and the disk", "in the centre of the two bowls":
-            # between them
+            # "in the middle of the ring and the disk", "in the centre of the two bowls",
+            # "in the middle of the duck, the block and the domino": between them
             return Clause("between", tuple(anchors_list), d, self.span(start))
         return Clause(relation, tuple(anchors_list), d, self.span(start))
+
+    def _listed_between(self) -> list[Reference]:
+        """After the first object of "between A, B and C": the objects listed after a
+        comma before the last one ("B"), each followed by a comma or "and"; the position
+        after the last one taken (unchanged when none)."""
+        found: list[Reference] = []
+        while self.peek() == "," and self.peek(1) not in (None, "and", "to", "but"):
+            mark = self.i
+            self.i += 1
+            nxt = self.reference(required=False, bare_open=True)
+            if nxt is None or self.peek() not in (",", "and"):
+                self.i = mark
+                break
+            found.append(self._apposition(nxt) or nxt)
+        return found
 
     def _table_part(self, near_only: bool) -> str | None:
         """ "the bottom (edge) of the image / table", "the table's left edge": the side of
@@ -660,3 +683,13 @@ class ClauseParser(Cursor):
         if d is None:
             d = self.distance()
         return Clause("along", (toward, origin), d, self.span(start))
+
+
+def _either(first: Reference, second: Reference) -> Reference:
+    """ "the box or crate", "the cube or block closest to the bowl": two names for the
+    object meant. The first is read, with the ranking and qualifiers written after the
+    second when it has none of its own (they close the whole phrase); the second is
+    its ``alternative``, resolved when the first names nothing in the scene."""
+    if not first.selectors and not first.qualifiers:
+        first = replace(first, selectors=second.selectors, qualifiers=second.qualifiers)
+    return replace(first, alternative=second, text=f"{first.text} or {second.text}")

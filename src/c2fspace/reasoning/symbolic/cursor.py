@@ -268,6 +268,9 @@ class Cursor:
     def elliptic_pair(self, depth: int = 0) -> tuple[Reference, Reference] | None:
         raise NotImplementedError
 
+    def elliptic_list(self, depth: int = 0) -> tuple[Reference, ...] | None:
+        raise NotImplementedError
+
     def distance(self) -> Distance | None:
         raise NotImplementedError
 

@@ -57,7 +57,7 @@ def plain_support(g: Grounding, clause: Clause, strict: np.ndarray) -> np.ndarra
         return hard
     if rel == "between":
         objs = [o for r in clause.anchors for o in g.of(r).objects]
-        if len(objs) != 2:
+        if len(objs) < 2:
             return hard
         import cv2
 

@@ -103,6 +103,8 @@ class Reference:
             part of the program.
         object_id: the scene object's id when the phrase gave it ("tray #1", "#5",
             "object 5": the ids the scene's listings and error messages show).
+        alternative: the other name of "the box or crate" ("crate"), resolved when this
+            one names nothing in the scene; a hint, not part of the program.
     """
 
     noun: str
@@ -115,6 +117,7 @@ class Reference:
     count: int | None = None
     word: str = field(default="", compare=False)
     object_id: int | None = None
+    alternative: Reference | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if not self.noun:

@@ -523,8 +523,8 @@ class ReferenceParser(Cursor):
         if self.take(CONTAINS_MARKERS) is None or self._starts_distance():
             self.i = save
             return None
-        pair = self.elliptic_pair(depth + 1)
-        held = list(pair) if pair else []
+        listed = self.elliptic_list(depth + 1)
+        held = list(listed) if listed else []
         if not held:
             one = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
             while one is not None:
@@ -545,41 +545,62 @@ class ReferenceParser(Cursor):
         """ "the red and green blocks", "the first and the last block": two objects that
         share the noun written once, after the second (position unchanged when not)."""
         start = self.i
+        found = self.elliptic_list(depth)
+        if found is None or len(found) != 2:
+            self.i = start
+            return None
+        return found[0], found[1]
+
+    def elliptic_list(self, depth: int = 0) -> tuple[Reference, ...] | None:
+        """ "the red and green blocks", "the red, green and blue blocks": two or more
+        objects that share the noun written once, after the last (position unchanged
+        when not). Each earlier part is its modifiers with the determiner and the last
+        part's noun."""
+        start = self.i
         j = start
         det = match_phrase(self.t, j, DETERMINERS)
         if det is not None:
             j += det[1]
-        k = j
+        parts: list[tuple[int, int]] = []  # the modifier runs before the last one
+        k = lead = j
         while k < len(self.t):
+            if self.t[k] == "," and k > lead:  # "the red, green and blue blocks"
+                parts.append((lead, k))
+                k = lead = k + 1
+                continue
             m = match_phrase(self.t, k, ORDINALS) or match_phrase(self.t, k, SUPERLATIVES)
             n = self._modifier_len(k) or (m[1] if m else 0)
             if not n or self._noun_at(k) is not None:
                 break
             k += n
-        if k == j or k >= len(self.t) or self.t[k] not in ("and", "or"):
+        if k == lead or k >= len(self.t) or self.t[k] not in ("and", "or"):
             return None
+        parts.append((lead, k))
         self.i = k + 1
-        second = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
-        if second is None or self.t[k + 1 : self.i] == []:
+        last = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+        if last is None or self.t[k + 1 : self.i] == []:
             self.i = start
             return None
         end = self.i
-        noun = second.noun.split()
+        noun = last.noun.split()
         tokens = self.t
-        self.t = [*tokens[:k], *noun, *tokens[k:]]
-        self.i = start
+        firsts: list[Reference] = []
         try:
-            first = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
-            whole = self.i == k + len(noun)
+            for a, b in parts:
+                self.t = [*tokens[start:j], *tokens[a:b], *noun]
+                self.i = 0
+                first = self.reference(allow_qualifier=False, required=False, depth=depth + 1)
+                if first is None or self.i != len(self.t):
+                    self.t = tokens
+                    self.i = start
+                    return None
+                firsts.append(first)
         finally:
             self.t = tokens
-        if first is None or not whole:
-            self.i = start
-            return None
         self.i = end
-        if second.plural and not first.plural:  # "the red and green blocks": one of each
-            second = replace(second, plural=False)
-        return first, second
+        if last.plural and not any(f.plural for f in firsts):
+            last = replace(last, plural=False)  # "the red and green blocks": one of each
+        return (*firsts, last)
 
     def _noun_at(self, i: int) -> tuple[str, int, bool] | None:
         m = match_phrase(self.t, i, self.nouns)

@@ -196,6 +196,21 @@ def resolve_reference(ref: Reference, scene: Scene, depth: int = 0) -> Resolved:
                 return _resolve(outer, scene, depth)
             except ObjectNotFoundError:
                 pass
+        if ref.color is not None and ref.selectors:
+            # "the green block, second from the left": the rank among all the blocks,
+            # the colour saying what that one is
+            try:
+                found = _resolve(replace(ref, color=None), scene, depth)
+            except ObjectNotFoundError:
+                found = None
+            if found is not None and len(found.objects) == 1:
+                if coloured_as(ref.color, list(found.objects), scene, loose=True):
+                    return Resolved(ref, found.objects, found.candidates)
+        if ref.alternative is not None:  # "the box or crate": the other name
+            try:
+                return resolve_reference(ref.alternative, scene, depth)
+            except ObjectNotFoundError:
+                pass
         raise first
 
 

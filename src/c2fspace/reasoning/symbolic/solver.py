@@ -490,18 +490,16 @@ def _strip(
 
 
 def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
-    """An ellipse at the midpoint of the two centres, along the line joining them."""
+    """An ellipse at the midpoint of the two centres, along the line joining them; for
+    three or more objects, the middle of them all (:func:`_middle_field`)."""
     h, w = g.scene.shape
     objs: list[SceneObject] = []
     for ref in clause.anchors:
         objs += list(g.of(ref).objects)
     if len(objs) < 2:
         raise ReasoningError(f"'between' needs two objects, the scene has {len(objs)} for it")
-    if len(objs) > 2:  # "between the mugs": the two closest to each other
-        c = np.array([o.centroid for o in objs])
-        d = np.linalg.norm(c[:, None] - c[None], axis=2) + np.eye(len(objs)) * 1e9
-        i, j = np.unravel_index(int(np.argmin(d)), d.shape)
-        objs = [objs[int(i)], objs[int(j)]]
+    if len(objs) > 2:  # "between A, B and C", "among the three balls"
+        return _middle_field(objs, g)
     a, b = objs[:2]
     (ax, ay), (bx, by) = a.centroid, b.centroid
     n = math.hypot(bx - ax, by - ay)
@@ -516,6 +514,39 @@ def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
     r = elliptical_radius(e, (h, w))
     # r = 1 on the boundary; in pixels near it, (r - 1) * half_w is about the distance
     return _region((r - 1.0) * half_w, -np.inf, 0.0, g)
+
+
+def _middle_field(objs: list[SceneObject], g: Grounding) -> np.ndarray:
+    """In the middle of three or more objects: a disc around p*, the point of their
+    hull (the convex hull of their centres, widened by ``between_half[0]`` px so that
+    objects in a row still have one) that best trades room for closeness to the
+    middle: the largest d(p) - |p - c| / 2, where c is the mean of their centres and
+    d(p) the distance to the nearest object of the scene (a container's inside is
+    room), capped at
+    ``between_half[1]`` px. Objects in a triangle give about c; objects in a row, the
+    gap next to the middle one; an object lying at c, the free space beside it. The
+    radius is clip(0.6 d(p*), ``between_half``), as wide as the two-object ellipse."""
+    import cv2
+
+    ex, k = EXTENTS, _scale(g)
+    h, w = g.scene.shape
+    centres = np.array([o.centroid for o in objs], dtype=np.float32)
+    hull = np.zeros((h, w), dtype=np.uint8)
+    outline = cv2.convexHull(centres.reshape(-1, 1, 2))
+    cv2.fillConvexPoly(hull, np.rint(outline).astype(np.int32), 1)
+    r = max(1, int(round(ex.between_half[0] * k)))
+    hull = cv2.dilate(hull, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2))
+    occupied = np.zeros((h, w), dtype=bool)
+    for o in g.scene.objects:
+        # a tray's or a bowl's inside is room to put things in, its rim is not
+        occupied |= o.mask & ~container_interior(o) if o.is_container else o.mask
+    room = distance_to(occupied)
+    cx, cy = (float(v) for v in centres.mean(axis=0))
+    xs, ys = pixel_grid((h, w))
+    score = np.minimum(room, ex.between_half[1] * k) - 0.5 * np.hypot(xs - cx, ys - cy)
+    py, px = np.unravel_index(int(np.argmax(np.where(hull > 0, score, -np.inf))), score.shape)
+    radius = _clip(0.6 * float(room[py, px]), ex.between_half[0] * k, ex.between_half[1] * k)
+    return _region(np.hypot(xs - float(px), ys - float(py)), -np.inf, radius, g)
 
 
 def _table_field(

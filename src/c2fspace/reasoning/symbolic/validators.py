@@ -116,9 +116,19 @@ def _check_clause(g: Grounding, clause: Clause, mask: np.ndarray) -> tuple[bool,
     unit = g.unit
     rel = clause.relation
     if rel == "between":
-        objs = [o for r in clause.anchors for o in g.of(r).objects][:2]
+        objs = [o for r in clause.anchors for o in g.of(r).objects]
         if len(objs) < 2:
             return False, "it needs two objects"
+        if len(objs) > 2:  # the middle of several: inside the hull of their centres
+            import cv2
+
+            pts = np.array([o.centroid for o in objs], dtype=np.float32).reshape(-1, 1, 2)
+            inside = cv2.pointPolygonTest(cv2.convexHull(pts), (cx, cy), True)
+            good = inside >= -0.5 * unit
+            return bool(good), (
+                f"the region's centre lies {'' if good else 'not '}among them "
+                f"({inside:.0f} px inside the outline joining their centres)"
+            )
         (ax, ay), (bx, by) = objs[0].centroid, objs[1].centroid
         vx, vy = bx - ax, by - ay
         n2 = vx * vx + vy * vy
