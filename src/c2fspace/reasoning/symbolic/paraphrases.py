@@ -176,6 +176,22 @@ def _other_than(m: re.Match[str]) -> str:
     return "" if re.search(r"\b" + re.escape(head) + r"\b", before) else m.group(0)
 
 
+#: a measured gap at most this many centimetres is "near" ("5 cm away from the bowl");
+#: the scene has no scale, so a longer one keeps its "away from" (far)
+_NEAR_CM = 10.0
+_CM_PER = {"mm": 0.1, "millimet": 0.1, "cm": 1.0, "centimet": 1.0, "inch": 2.54}
+_SMALL_AMOUNTS = {"a few": 3.0, "a couple of": 2.0, "a couple": 2.0, "one": 1.0, "two": 2.0,
+                  "three": 3.0, "four": 4.0, "five": 5.0, "a": 1.0}  # fmt: skip
+
+
+def _measured_from(m: re.Match[str]) -> str:
+    amount, unit = m.group(1), m.group(2)
+    value = float(amount) if amount[0].isdigit() else _SMALL_AMOUNTS[amount]
+    per = next(v for k, v in _CM_PER.items() if unit.startswith(k))
+    near = value * per <= _NEAR_CM
+    return f"{amount} {unit} " + ("near" if near else m.group(0).split(unit, 1)[1].strip())
+
+
 def _side_of(m: re.Match[str]) -> str:
     """ "level with the bowl, on its right" -> "to the right of the bowl"."""
     return f"{_SIDE_OF[m.group(2)]} {m.group(1)}"
@@ -183,6 +199,12 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
+    # "on the left-hand side of the table": the left side ("hand" adds nothing)
+    _rule(
+        r"\b(left|right)(?:[- ]?hand(?:ed)?) (side|edge|end|half|part|corner|border)\b",
+        r"\1 \2",
+        "the yellow block on the left-hand side of the table",
+    ),
     # "toward the back right", "the front left corner": the camera looks down, the back
     # is the top of the picture
     _rule(
@@ -1315,6 +1337,23 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     # "by -3 times": a sign, kept
     _rule(r"(?<![\w.])-\s*(?=\d)", " minus ", "by -3 times"),
+    # "about 5 cm away from the bowl", "2 inches from the domino": a short measured gap
+    # is near (the length itself is skipped: the scene has no scale)
+    _rule(
+        r"\b(\d+(?:\.\d+)?|a few|a couple(?: of)?|one|two|three|four|five|a) ?"
+        r"(mm|millimet(?:re|er)s?|cms?|centimet(?:re|er)s?|inch(?:es)?)"
+        r" (?:(?:away|off|apart) )?from\b",
+        _measured_from,
+        "about 5 cm away from the bowl",
+    ),
+    # "on the same side of the bowl as the domino": beside the bowl, toward the domino
+    _rule(
+        rf"\b(?:on|at|to) the same side of {NP_WORDS} as {NP_END}",
+        r"near \1 and between \1 and \2",
+        "put it on the same side of the bowl as the domino",
+    ),
+    # "..., on the same side" (of what, unsaid): nothing to read
+    _rule(r",? (?:on|at) the same side\s*(?=$|[.!?])", "", "above the mug, on the same side"),
     _rule(r"-", " ", "teddy-bear"),
     _rule(r";", " , ", "left of the ring; above the cube"),  # a clause boundary
     _rule(r"\b(colou?red|tinted|hued)\b", " ", "the rose coloured bowl"),

@@ -237,6 +237,13 @@ def parse_instruction(instruction: str, extra_nouns: Iterable[str] = ()) -> Quer
     return _Parser(tokens, noun_table(extra_nouns), instruction).parse()
 
 
+#: words before a measured length: "by about 20 mm", "at roughly 15 cm", "some 5 cm"
+_LENGTH_LEADS = frozenset(
+    ("by", "at", "about", "roughly", "approximately", "around", "some", "nearly", "maybe")
+    + ("perhaps", "like", "just", "only", "exactly", "circa", "approx", "~")
+)
+
+
 class _Parser(ClauseParser, DistanceParser, ReferenceParser):
     """The whole grammar: the top level here, the parts in the mixins."""
 
@@ -309,7 +316,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 clauses[-1] = clause  # "..., just past B": the same "along" clause restated
                 continue
             if clause is None:
-                if self._skip() or self.take(FILLERS):
+                if self._skip() or self.take(FILLERS) or self._description(clauses, target):
                     continue
                 if self.peek() in VERBS and (
                     not clauses or target is None or self.peek(1) in ("it", "them")
@@ -541,6 +548,38 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         del self.skipped[n_skipped:]
         return False
 
+    def _description(self, clauses: list[Clause], target: Reference | None) -> bool:
+        """ "put the plate below the football. the ball is on the right.": a sentence
+        after a place that says where an object already named is ("the X is ..." up to
+        the next comma or full stop), skipped; False with the position unchanged."""
+        if not clauses:
+            return False
+        save = self.i
+        try:
+            ref = self.reference(allow_qualifier=False, required=False)
+        except ParseError:
+            ref = None
+        named = {a.noun for c in clauses for a in c.anchors}
+        if target is not None:
+            named.add(target.noun)
+        from c2fspace.reasoning.symbolic.resolve import same_noun
+
+        known = ref is not None and any(
+            same_noun(ref.noun, n) is not None or same_noun(n, ref.noun) is not None for n in named
+        )
+        if not known or not (self.accept("is") or self.accept("are")):
+            self.i = save
+            return False
+        end = self.i
+        while end < len(self.t) and self.t[end] != ",":
+            end += 1
+        if end == self.i:
+            self.i = save
+            return False
+        self.skipped.append(" ".join(self.t[save:end]))
+        self.i = end
+        return True
+
     def _skip(self) -> bool:
         """Skip words that say nothing about the place ("would it fit", "as seen from
         above", "if there is room", a length): the skippable phrases of words.json."""
@@ -552,8 +591,12 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         return True
 
     def _length(self) -> bool:
-        """ "10 cm", "2 ball widths", "a few centimetres": a length the scene has no
-        calibration for, skipped (the relation after it is read)."""
+        """ "10 cm", "by about 20 mm", "at roughly 15 cm", "4 cm or so", "2 ball widths",
+        "a few centimetres": a length the scene has no calibration for, skipped (the
+        relation around it is read)."""
+        save = self.i
+        while self.peek() in _LENGTH_LEADS:
+            self.i += 1
         tok = self.peek()
         amount = self.match(AMOUNTS)
         if tok is not None and tok.replace(".", "", 1).isdigit():
@@ -561,19 +604,23 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         if amount is not None:
             for n in (amount[1], amount[1] + 1):
                 if self.peek(n) in LENGTH_UNITS:
-                    self.skipped.append(" ".join(self.t[self.i : self.i + n + 1]))
                     self.i += n + 1
+                    if self.peek() == "or" and self.peek(1) in ("so", "thereabouts"):
+                        self.i += 2  # "4 cm or so"
+                    elif self.peek() in ("away", "apart", "off") and self.peek(1) != "from":
+                        self.i += 1  # "about 5 cm away" ("5 cm away from X" is read on)
+                    self.skipped.append(" ".join(self.t[save : self.i]))
                     return True
             noun = self._noun_at(self.i + amount[1])
             if noun is not None:
                 after = self.i + amount[1] + noun[1]
                 if match_phrase(self.t, after, RELATION_PHRASES) is not None:
                     # "one block to the left of the duck": a length in object sizes
-                    self.skipped.append(" ".join(self.t[self.i : after]))
+                    self.skipped.append(" ".join(self.t[save:after]))
                     self.i = after
                     return True
         # "by about the width of the domino": a length in object sizes
-        save = self.i
+        self.i = save
         while self.peek() in ("by", "about", "roughly", "approximately", "around", "nearly"):
             self.i += 1
         if self._factor() is None:
