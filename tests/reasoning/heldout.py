@@ -15,6 +15,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-g [--show]  # ... and fresh_sentences_g.txt
     python tests/reasoning/heldout.py --fresh-h [--show]  # ... and fresh_sentences_h.txt
     python tests/reasoning/heldout.py --fresh-i [--show]  # ... and fresh_sentences_i.txt
+    python tests/reasoning/heldout.py --fresh-j [--show]  # ... and fresh_sentences_j.txt
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ FRESH_F = Path(__file__).parent / "data" / "fresh_sentences_f.txt"
 FRESH_G = Path(__file__).parent / "data" / "fresh_sentences_g.txt"
 FRESH_H = Path(__file__).parent / "data" / "fresh_sentences_h.txt"
 FRESH_I = Path(__file__).parent / "data" / "fresh_sentences_i.txt"
+FRESH_J = Path(__file__).parent / "data" / "fresh_sentences_j.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -75,6 +77,15 @@ def _per_anchor(clause: str) -> list[str]:
     return [clause]
 
 
+def _id_key(name: str) -> tuple[int, str]:
+    return (int(name), "") if name.isdigit() else (1 << 30, name)
+
+
+def _group(anchor: str) -> str:
+    """A group anchor "6+2+1" with its members sorted by id: "1+2+6"."""
+    return "+".join(sorted(anchor.split("+"), key=_id_key))
+
+
 def canonical(expected: str) -> frozenset[str] | None:
     if expected == "!":
         return None
@@ -84,7 +95,7 @@ def canonical(expected: str) -> frozenset[str] | None:
         rel, _, rest = c.partition(":")
         anchors, _, dist = rest.partition("@")
         if rel == "between":
-            anchors = ",".join(sorted(anchors.split(",")))
+            anchors = ",".join(sorted(_group(a) for a in anchors.split(",")))
         if dist:
             f, _, pair = dist.partition("(")
             a, b = sorted(pair.rstrip(")").split(","))
@@ -124,7 +135,10 @@ def program(text: str, scene_id: str) -> frozenset[str]:
         if rel == "near" and names[0].startswith("T.") and c.distance is None:
             rel = "inside"  # "close to the bottom of the image": that part of the table
         if rel == "between":
-            names = sorted(names)
+            ids = [n for name in names for n in name.split("+")]
+            # three or more objects are one set ("between A, B and C", "among the two
+            # bears and the mug": the solver's middle of them all), the set sorted
+            names = ["+".join(sorted(ids, key=_id_key))] if len(ids) >= 3 else sorted(names)
         if c.part:  # "in the top left corner of the tray": inside:1.above.left
             names = [f"{n}.{'.'.join(sorted(c.part))}" for n in names]
         s = f"{rel}:{','.join(names)}"
@@ -160,6 +174,7 @@ def main(argv: list[str]) -> int:
         "--fresh-g": FRESH_G,
         "--fresh-h": FRESH_H,
         "--fresh-i": FRESH_I,
+        "--fresh-j": FRESH_J,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)

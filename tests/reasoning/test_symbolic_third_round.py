@@ -35,6 +35,7 @@ from heldout import (  # noqa: E402
     FRESH_G,
     FRESH_H,
     FRESH_I,
+    FRESH_J,
     check,
     load_items,
     program,
@@ -273,6 +274,11 @@ FRESH_H_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: program) and 33 ("left of the domino at the top" with one domino: its upper left, by
 #: design, where the line meant the domino that is at the top) still differ
 FRESH_I_KNOWN_FAILURES = frozenset({3, 33})
+#: batch J (stop 29, written before that stop's changes) measured 51 / 70 when first run;
+#: 8 and 69 ("near the cube or block on the right", "near the ring or the cylinder on
+#: the right", with one such object: its right side as well, by design, as for batch I's
+#: 33) still differ
+FRESH_J_KNOWN_FAILURES = frozenset({8, 69})
 
 
 @pytest.mark.parametrize(
@@ -287,6 +293,7 @@ FRESH_I_KNOWN_FAILURES = frozenset({3, 33})
         (FRESH_G, 79, FRESH_G_KNOWN_FAILURES),
         (FRESH_H, 82, FRESH_H_KNOWN_FAILURES),
         (FRESH_I, 46, FRESH_I_KNOWN_FAILURES),
+        (FRESH_J, 70, FRESH_J_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:
