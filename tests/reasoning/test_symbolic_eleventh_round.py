@@ -146,6 +146,22 @@ def test_names_and_rankings(scene_id: str, text: str, want: set[str]) -> None:
     assert program(text, scene_id) == frozenset(want)
 
 
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # batch K's misses: digits for ordinals, "-ish" after a relation word
+        ("0000", "put it next to the 2nd cylinder from the left", {"near:3"}),
+        ("0004", "place it right by the 1st yellow block from the left", {"near:5"}),
+        ("7001", "place the duck left of the 3rd ball from the right", {"left:4"}),
+        ("p002", "place it left of the 4th block from the left", {"left:4"}),
+        ("0000", "put it close-ish to the red can", {"near:2"}),
+        ("0000", "put it nearish the red can", {"near:2"}),
+    ],
+)
+def test_digit_ordinals_and_ish(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == frozenset(want)
+
+
 def test_an_ordinal_after_a_comma_that_does_not_fit_the_colour_is_an_error() -> None:
     # the yellow block is the rightmost block of p002, not the second from the right
     with pytest.raises(ObjectNotFoundError):

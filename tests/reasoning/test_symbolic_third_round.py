@@ -36,6 +36,7 @@ from heldout import (  # noqa: E402
     FRESH_H,
     FRESH_I,
     FRESH_J,
+    FRESH_K,
     check,
     load_items,
     program,
@@ -279,6 +280,10 @@ FRESH_I_KNOWN_FAILURES = frozenset({3, 33})
 #: the right", with one such object: its right side as well, by design, as for batch I's
 #: 33) still differ
 FRESH_J_KNOWN_FAILURES = frozenset({8, 69})
+#: batch K (stop 29, written after batch J's changes) measured 47 / 55 when first run; 45
+#: ("the domino in the middle" of three, two on the left and one on the right) is read as
+#: the one nearest the table's middle, where the line meant the middle one from the left
+FRESH_K_KNOWN_FAILURES = frozenset({45})
 
 
 @pytest.mark.parametrize(
@@ -294,6 +299,7 @@ FRESH_J_KNOWN_FAILURES = frozenset({8, 69})
         (FRESH_H, 82, FRESH_H_KNOWN_FAILURES),
         (FRESH_I, 46, FRESH_I_KNOWN_FAILURES),
         (FRESH_J, 70, FRESH_J_KNOWN_FAILURES),
+        (FRESH_K, 55, FRESH_K_KNOWN_FAILURES),
     ],
 )
 def test_fresh_sentences_keep_passing(path: Path, n: int, known: frozenset[int]) -> None:

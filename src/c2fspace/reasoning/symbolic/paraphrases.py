@@ -192,6 +192,17 @@ def _measured_from(m: re.Match[str]) -> str:
     return f"{amount} {unit} " + ("near" if near else m.group(0).split(unit, 1)[1].strip())
 
 
+_ORDINAL_WORDS = (
+    "zeroth first second third fourth fifth sixth seventh eighth ninth tenth eleventh twelfth "
+    "thirteenth fourteenth fifteenth sixteenth seventeenth eighteenth nineteenth twentieth"
+).split()
+
+
+def _ordinal_word(m: re.Match[str]) -> str:
+    n = int(m.group(1))
+    return _ORDINAL_WORDS[n] if 0 < n < len(_ORDINAL_WORDS) else m.group(0)
+
+
 def _side_of(m: re.Match[str]) -> str:
     """ "level with the bowl, on its right" -> "to the right of the bowl"."""
     return f"{_SIDE_OF[m.group(2)]} {m.group(1)}"
@@ -1309,10 +1320,13 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     # "left-ish", "leftish": the direction
     _rule(
-        r"\b(left|right|top|bottom|upper|lower|north|south|east|west)-?ish\b",
+        r"\b(left|right|top|bottom|upper|lower|north|south|east|west|close|near|far|middle|"
+        r"centre|center)-?ish\b",
         r"\1",
         "put it left-ish of the bowl",
     ),
+    # "the 2nd block", "the 3rd ball from the right": ordinals in digits
+    _rule(r"\b(\d{1,2}) ?(?:st|nd|rd|th)\b", _ordinal_word, "the 2nd cylinder from the left"),
     # "whichever lego brick is closer to ...": the lego brick that is closer to ...
     _rule(r"\bwhichever of (?:the |these |those )?", "whichever ", "whichever of the bricks"),
     _rule(
