@@ -49,6 +49,13 @@ from c2fspace.refinement.superpixels import SuperpixelIndex  # noqa: E402
         # p002: blocks red 1, green 2, blue cube 3, yellow 4
         ("p002", "put it between the red, green and blue blocks", {"between:1+2+3"}),
         ("p002", "put it among the red, green, blue and yellow blocks", {"between:1+2+3+4"}),
+        # a shape made by the objects is their middle
+        (
+            "0000",
+            "put it at the centre of the triangle formed by the three cylinders",
+            {"between:2+3+4"},
+        ),
+        ("p002", "place it within the area enclosed by the four blocks", {"between:1+2+3+4"}),
         # two still make the two-object ellipse
         ("p002", "put it between the red and green blocks", {"between:1,2"}),
         ("0005", "put the mug in the middle of the two teddies and the domino", {"between:2+3+5"}),

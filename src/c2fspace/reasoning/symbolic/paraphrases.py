@@ -1360,6 +1360,16 @@ REWRITES: tuple[Rewrite, ...] = (
         _measured_from,
         "about 5 cm away from the bowl",
     ),
+    # "inside the triangle formed by the cylinders", "at the centre of the square made by
+    # the blocks": the middle of those objects
+    _rule(
+        r"\b(?:(?:inside|within|in|into|to) |(?:at|in|to|into) the (?:very )?(?:centre|center|"
+        r"middle) of )(?:the|a) (?:triangle|square|rectangle|quadrilateral|diamond|polygon|"
+        r"shape|area|space|region|circle|ring|gap|outline|figure) (?:that is |which is )?"
+        r"(?:formed|made|enclosed|defined|bounded|outlined|marked|created|framed|spanned) by ",
+        "in the middle of ",
+        "put it inside the triangle formed by the cylinders",
+    ),
     # "on the same side of the bowl as the domino": beside the bowl, toward the domino
     _rule(
         rf"\b(?:on|at|to) the same side of {NP_WORDS} as {NP_END}",
