@@ -169,6 +169,24 @@ def test_digit_ordinals_and_ish(scene_id: str, text: str, want: set[str]) -> Non
     assert program(text, scene_id) == frozenset(want)
 
 
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # p002: pink bowl 5, white bowl 6, cyan cylinder 7
+        ("put it near none of the bowls", {"far:5+6"}),
+        ("put it next to neither bowl", {"far:5+6"}),
+        # a nudge after a place between two objects keeps that place (no side of either)
+        (
+            "put the ring halfway between the pink bowl and the cyan cylinder, slightly to the left",
+            {"between:5,7"},
+        ),
+        ("put it right of the cylinder, a little lower", {"right:7", "below:7"}),
+    ],
+)
+def test_none_of_and_a_nudge_after_between(text: str, want: set[str]) -> None:
+    assert program(text, "p002") == frozenset(want)
+
+
 def test_an_ordinal_after_a_comma_that_does_not_fit_the_colour_is_an_error() -> None:
     # the yellow block is the rightmost block of p002, not the second from the right
     with pytest.raises(ObjectNotFoundError):

@@ -153,8 +153,15 @@ class ClauseParser(Cursor):
             ):
                 # "right of the box, a little lower": lower than the box
                 self.i += bare[1]
-                anchor = self.clauses[-1].anchors[0]
-                return Clause(str(bare[0]), (anchor,), None, self.span(start))
+                last = self.clauses[-1]
+                if last.relation in ("between", "along"):
+                    # "halfway between A and B, slightly to the left": a nudge of a place
+                    # between two objects, which no side of either one says; the place
+                    # stands as it is (the same clause, restated)
+                    self.skipped.append(self.span(start))
+                    text = f"{last.text}, {self.span(start)}"
+                    return Clause(last.relation, last.anchors, last.distance, text, last.part)
+                return Clause(str(bare[0]), (last.anchors[0],), None, self.span(start))
             if (
                 bare is not None
                 and not self.clauses

@@ -1370,6 +1370,12 @@ REWRITES: tuple[Rewrite, ...] = (
         "in the middle of ",
         "put it inside the triangle formed by the cylinders",
     ),
+    # "near none of the bowls", "next to neither bowl": far from them
+    _rule(
+        r"\b(?:near|next to|close to|beside|by) (?:none of|neither(?: of)?) (?:the )?",
+        "far from the ",
+        "put it near none of the bowls",
+    ),
     # "on the same side of the bowl as the domino": beside the bowl, toward the domino
     _rule(
         rf"\b(?:on|at|to) the same side of {NP_WORDS} as {NP_END}",
