@@ -187,6 +187,24 @@ def test_none_of_and_a_nudge_after_between(text: str, want: set[str]) -> None:
     assert program(text, "p002") == frozenset(want)
 
 
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 7000: ball 8 in the tray, plate 10 to its right, duck 9 to its left
+        ("put it next to the ball, on the side away from the plate", {"near:8", "along:8,10"}),
+        ("put it next to the ball on the far side from the plate", {"near:8", "along:8,10"}),
+        ("put it beside the ball, on the side farthest from the duck", {"near:8", "along:8,9"}),
+        # without a place beside an object first it is still far from it
+        ("put it on the side away from the plate", {"far:10"}),
+        ("put it next to the ball, far from the plate", {"near:8", "far:10"}),
+    ],
+)
+def test_the_side_away_from_an_object_after_a_place_beside_another(
+    text: str, want: set[str]
+) -> None:
+    assert program(text, "7000") == frozenset(want)
+
+
 def test_an_ordinal_after_a_comma_that_does_not_fit_the_colour_is_an_error() -> None:
     # the yellow block is the rightmost block of p002, not the second from the right
     with pytest.raises(ObjectNotFoundError):

@@ -258,7 +258,9 @@ FRESH_C_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: batch D (stop 26) measured 97 / 100 when first run, before that round's changes
 FRESH_D_KNOWN_FAILURES: frozenset[int] = frozenset()
 #: batch E (stop 26) measured 65 / 74 when first run; still failing: 41 ("next to the
-#: ball, on the side away from the plate" is read as near the ball, far from the plate)
+#: ball, on the side away from the plate"): read as near the ball, far from the plate
+#: until stop 29, now near the ball and past it from the plate (along:8,10), the line's
+#: left:8 in another program
 FRESH_E_KNOWN_FAILURES = frozenset({41})
 #: batch F (stop 26) was written after all the stop's changes and run once, not fixed:
 #: 48 / 51. 41 passes since the harness reads one clause with two anchors ("near:2,7")

@@ -29,6 +29,7 @@ which words it did not understand and what it had understood before them.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from dataclasses import replace
 from functools import cache
@@ -237,6 +238,30 @@ def parse_instruction(instruction: str, extra_nouns: Iterable[str] = ()) -> Quer
     return _Parser(tokens, noun_table(extra_nouns), instruction).parse()
 
 
+#: "on the side away from X" after a place beside one object: that object's far side
+_SIDE_AWAY = re.compile(
+    r"^(?:on |at |to )?the (?:side|end|part) (?:that is )?(?:away from|farthest from|furthest "
+    r"from|opposite(?: to| from)?)\b|^on the far side from\b"
+)
+
+
+def _side_away(clause: Clause, clauses: list[Clause]) -> Clause:
+    """ "next to the ball, on the side away from the plate": past the ball from the plate
+    (``along``, toward the ball from the plate), not anywhere far from the plate. Only
+    right after a clause beside one object; otherwise ``clause`` as it is."""
+    if clause.relation != "far" or len(clause.anchors) != 1 or not clauses:
+        return clause
+    last = clauses[-1]
+    if (
+        last.relation not in ("near", "left", "right", "above", "below")
+        or len(last.anchors) != 1
+        or last.anchors[0] == clause.anchors[0]
+        or not _SIDE_AWAY.match(clause.text)
+    ):
+        return clause
+    return Clause("along", (last.anchors[0], clause.anchors[0]), None, clause.text)
+
+
 #: words before a measured length: "by about 20 mm", "at roughly 15 cm", "some 5 cm"
 _LENGTH_LEADS = frozenset(
     ("by", "at", "about", "roughly", "approximately", "around", "some", "nearly", "maybe")
@@ -334,6 +359,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     clause.relation, clause.anchors, pending, f"{pending.text} {clause.text}"
                 )
                 pending = None
+            clause = _side_away(clause, clauses)
             clauses.append(clause)
             conj_before.append(saw_conj or self.saw_conj)
             self.saw_conj = False
