@@ -297,3 +297,38 @@ def test_the_growth_limit_is_a_multiple_of_the_region() -> None:
     some[:n_ok] = True
     assert not anchored_selection(some, index, coarse, radius)[1]
     assert anchored_selection(np.ones(index.n, bool), index, coarse, radius)[1]
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        # 0010: tray 1, red block 3 (in it), duck 8, mug 9
+        ("put it above the tray's top edge", {"above:1"}),
+        ("put it above the top edge of the tray", {"above:1"}),
+        ("put it just off the tray's left side", {"left:1"}),
+        ("put it just off the left side of the tray", {"left:1"}),
+        ("put it above the left edge of the tray", {"above:1", "left:1"}),
+        ("put it outside the tray, near its bottom edge", {"outside:1", "below:1"}),
+        # the table's edges keep their own reading
+        ("put it above the bottom edge of the table", {"inside:T.below"}),
+    ],
+)
+def test_a_side_or_edge_of_an_object_after_a_relation(text: str, want: set[str]) -> None:
+    assert program(text, "0010") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    ("text", "want"),
+    [
+        ("move the duck two duck-lengths to the right", {"right:8"}),
+        ("move the red block 3 cm to the left, please", {"left:3"}),
+        ("move the duck further to the right", {"right:8"}),
+        ("move the duck a bit up", {"above:8"}),
+        ("nudge the mug down a little", {"below:9"}),
+        ("shift the duck left", {"left:8"}),
+        # "move X to the right" with no amount may mean the table's right, as before
+        ("move the duck to the right", {"inside:T.right"}),
+    ],
+)
+def test_a_shift_from_where_the_object_is(text: str, want: set[str]) -> None:
+    assert program(text, "0010") == frozenset(want)

@@ -203,6 +203,45 @@ def _ordinal_word(m: re.Match[str]) -> str:
     return _ORDINAL_WORDS[n] if 0 < n < len(_ORDINAL_WORDS) else m.group(0)
 
 
+#: a side word as the relation toward it ("the tray's top edge": above the tray)
+_SIDE_RELATION = {
+    "left": "left of", "right": "right of", "top": "above", "upper": "above", "back": "above",
+    "far": "above", "bottom": "below", "lower": "below", "front": "below", "near": "below",
+}  # fmt: skip
+#: a motion word as the relation toward it ("nudge the mug down": below where it is)
+_MOTION_RELATION = {
+    "left": "left of", "right": "right of", "up": "above", "upward": "above",
+    "upwards": "above", "down": "below", "downward": "below", "downwards": "below",
+}  # fmt: skip
+_SHIFT_VERBS = r"(?:move|shift|nudge|slide|push|scoot|bump|budge|inch|drag)"
+_SHIFT_AMOUNT = (
+    r"(?:further|farther|a (?:little|bit|tad|touch|smidge)(?: bit)?(?: more)?|slightly|somewhat|"
+    r"(?:\d+(?:\.\d+)?|one|two|three|four|five|a few|a couple of) ?(?:[a-z]+[- ])?"
+    r"(?:lengths?|widths?|cms?|mm|inch(?:es)?|centimet(?:re|er)s?|millimet(?:re|er)s?))"
+)
+
+
+def _shift(m: re.Match[str]) -> str:
+    """ "move the duck two duck lengths to the right": right of where the duck is."""
+    verb, obj, amount, way = m.group(1), m.group(2), m.group(3), m.group(4) or m.group(5)
+    if amount is None and verb in ("move", "push", "slide", "drag"):
+        return m.group(0)  # "move the duck to the right" may be the table's right
+    return f"{verb} {obj} {_MOTION_RELATION[way]} {obj}"
+
+
+def _edge_side(relation: str, side: str, rest: str) -> str:
+    """ "above" + "top" (of the tray): "above the tray"; "off" + "left": "left of the
+    tray"; a relation across the side ("above the left edge") keeps both."""
+    toward = _SIDE_RELATION[side]
+    same = {"above": "above", "over": "above", "below": "below", "under": "below"}
+    same |= {"beneath": "below", "left of": "left of", "right of": "right of"}
+    if relation in ("off", "just off", "outside", "beyond", "past"):
+        return f"{toward} {rest}".rstrip() + " "[: not rest]
+    if same.get(relation) == toward:
+        return f"{toward} {rest}".rstrip() + " "[: not rest]
+    return f"{relation} {rest} and {toward} {rest}" if rest else f"{relation} the {side} side of "
+
+
 def _side_of(m: re.Match[str]) -> str:
     """ "level with the bowl, on its right" -> "to the right of the bowl"."""
     return f"{_SIDE_OF[m.group(2)]} {m.group(1)}"
@@ -1369,6 +1408,37 @@ REWRITES: tuple[Rewrite, ...] = (
         r"(?:formed|made|enclosed|defined|bounded|outlined|marked|created|framed|spanned) by ",
         "in the middle of ",
         "put it inside the triangle formed by the cylinders",
+    ),
+    # "move the duck two duck lengths to the right", "nudge the mug down a little": from
+    # where the object is now (a bare side after "move" alone stays the table's side)
+    _rule(
+        rf"^(.*?\b{_SHIFT_VERBS}) (the (?:[a-z]+ ){{0,3}}?[a-z]+) (?:({_SHIFT_AMOUNT}) )?"
+        r"(?:(?:to|towards|toward) the (left|right)|(left|right|up|upwards?|down|downwards?))"
+        r"(?: a (?:little|bit|tad|touch)(?: bit)?| slightly| somewhat)?(?=\s*(?:$|[,.!?]|please))",
+        _shift,
+        "move the duck two duck lengths to the right",
+    ),
+    # "above the tray's top edge", "just off the left side of the tray": that side of it
+    _rule(
+        r"\b(above|over|below|under|beneath|left of|right of|beyond|past|off|outside|just off) "
+        r"the ((?:[a-z]+ ){0,2}?[a-z]+)(?:'s| is) (left|right|top|bottom|upper|lower)(?: hand)? "
+        r"(?:edge|side|end|border|rim)\b",
+        lambda m: _edge_side(m.group(1), m.group(3), f"the {m.group(2)}"),
+        "put it above the tray's top edge",
+    ),
+    _rule(
+        r"\b(above|over|below|under|beneath|left of|right of|beyond|past|off|outside|just off) "
+        r"the (left|right|top|bottom|upper|lower)(?: hand)? (?:edge|side|end|border|rim) of "
+        r"(?!the (?:table|tabletop|image|picture|photo|frame)\b)(?=(?:the|a) )",
+        lambda m: _edge_side(m.group(1), m.group(2), ""),
+        "put it just off the left side of the tray",
+    ),
+    # "outside the tray, near its bottom edge": below it
+    _rule(
+        r"\b(?:near|by|along|at|close to|next to|beside) its (left|right|top|bottom|upper|lower)"
+        r"(?: hand)? (?:edge|side|end|border|rim)\b",
+        lambda m: f"{_SIDE_RELATION[m.group(1)]} it",
+        "outside the tray, near its bottom edge",
     ),
     # "near none of the bowls", "next to neither bowl": far from them
     _rule(
