@@ -236,6 +236,8 @@ def test_two_names_that_name_nothing_are_an_error() -> None:
         ),
         ("0005", "put it on the same side of the bowl as the domino", {"near:1", "between:1,5"}),
         ("0000", "robot, put the ball left of the plate", {"left:5"}),
+        ("0000", "have the robot place it below the plate", {"below:5"}),
+        ("0000", "make the arm put the ball left of the plate", {"left:5"}),
     ],
 )
 def test_sentences_around_the_place(scene_id: str, text: str, want: set[str]) -> None:

@@ -249,6 +249,13 @@ def _side_of(m: re.Match[str]) -> str:
 
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
+    # "have the robot place it ...", "make the arm put the cup ...": the command itself
+    _rule(
+        r"\b(?:have|make|let|get|ask|instruct|command) (?:the |your |our )?(?:robot(?: arm)?|arm|"
+        r"gripper|manipulator)(?: to)? (?=[a-z])",
+        "",
+        "have the robot place it below the plate",
+    ),
     # "on the left-hand side of the table": the left side ("hand" adds nothing)
     _rule(
         r"\b(left|right)(?:[- ]?hand(?:ed)?) (side|edge|end|half|part|corner|border)\b",
