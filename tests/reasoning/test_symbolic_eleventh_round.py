@@ -334,3 +334,13 @@ def test_a_side_or_edge_of_an_object_after_a_relation(text: str, want: set[str])
 )
 def test_a_shift_from_where_the_object_is(text: str, want: set[str]) -> None:
     assert program(text, "0010") == frozenset(want)
+
+
+@pytest.mark.parametrize(
+    "text", ["put it to the left of", "put it next to", "put it left of the plate and near"]
+)
+def test_a_relation_without_its_object_says_so(text: str) -> None:
+    from c2fspace.core.errors import ParseError
+
+    with pytest.raises(ParseError, match="needs an object after it"):
+        program(text, "0000")

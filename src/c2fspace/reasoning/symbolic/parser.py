@@ -353,6 +353,12 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     # "to the right of the domino, please put the cube": the place first
                     target = self._command(False) or target
                     continue
+                rel = self.match(RELATION_PHRASES)
+                if rel is not None and self.i + rel[1] >= len(self.t):
+                    # "put it to the left of": the relation's object is missing
+                    said = " ".join(self.t[self.i : self.i + rel[1]])
+                    what = f"{said!r} needs an object after it, such as 'the red mug'"
+                    raise self.fail(clauses, target, what)
                 raise self.fail(clauses, target, "expected a spatial relation")
             if pending is not None and clause.distance is None:
                 clause = Clause(
