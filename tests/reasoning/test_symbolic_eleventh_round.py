@@ -196,6 +196,9 @@ def test_none_of_and_a_nudge_after_between(text: str, want: set[str]) -> None:
         ("put it beside the ball, on the side farthest from the duck", {"near:8", "along:8,9"}),
         # without a place beside an object first it is still far from it
         ("put it on the side away from the plate", {"far:10"}),
+        # the ball stands in the tray: no side of it is away from the tray (far, as before)
+        ("put the duck near the ball, on the side away from the tray", {"near:8", "far:1"}),
+        ("put it next to the tray, on the side away from the ball", {"near:1", "far:8"}),
         ("put it next to the ball, far from the plate", {"near:8", "far:10"}),
     ],
 )

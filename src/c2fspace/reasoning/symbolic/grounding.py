@@ -110,6 +110,7 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
     (:func:`anchor_reading`), unless the clauses it makes cannot hold together."""
     query = _narrowed(query, scene)
     query = _destination_reading(query, scene)
+    query = _side_away_reading(query, scene)
     split = anchor_reading(query, scene)
     if split is not query:
         g = _ground(split, scene)
@@ -173,6 +174,36 @@ def _narrowed(query: Query, scene: Scene) -> Query:
     except ObjectNotFoundError:
         return query
     return other if one else query
+
+
+def _side_away_reading(query: Query, scene: Scene) -> Query:
+    """ "near the ball, on the side away from the tray" when the ball is in the tray: the
+    ball has no side away from what holds it, so the words mean far from the tray (the
+    parser's ``along`` clause back to ``far``); else ``query``."""
+    from c2fspace.reasoning.symbolic.parser import SIDE_AWAY
+    from c2fspace.reasoning.symbolic.resolve import container_interior
+
+    clauses = list(query.clauses)
+    changed = False
+    for i, c in enumerate(clauses):
+        if c.relation != "along" or not SIDE_AWAY.match(c.text):
+            continue
+        try:
+            toward, origin = (resolve_reference(r, scene).objects for r in c.anchors)
+        except ObjectNotFoundError:
+            continue
+        held = any(
+            (container_interior(b) | b.mask)[int(round(a.centroid[1])), int(round(a.centroid[0]))]
+            or (container_interior(a) | a.mask)[
+                int(round(b.centroid[1])), int(round(b.centroid[0]))
+            ]
+            for a in toward
+            for b in origin
+        )
+        if held:
+            clauses[i] = Clause("far", (c.anchors[1],), None, c.text)
+            changed = True
+    return replace(query, clauses=tuple(clauses)) if changed else query
 
 
 def _destination_reading(query: Query, scene: Scene) -> Query:

@@ -239,7 +239,7 @@ def parse_instruction(instruction: str, extra_nouns: Iterable[str] = ()) -> Quer
 
 
 #: "on the side away from X" after a place beside one object: that object's far side
-_SIDE_AWAY = re.compile(
+SIDE_AWAY = re.compile(
     r"^(?:on |at |to )?the (?:side|end|part) (?:that is )?(?:away from|farthest from|furthest "
     r"from|opposite(?: to| from)?)\b|^on the far side from\b"
 )
@@ -248,7 +248,9 @@ _SIDE_AWAY = re.compile(
 def _side_away(clause: Clause, clauses: list[Clause]) -> Clause:
     """ "next to the ball, on the side away from the plate": past the ball from the plate
     (``along``, toward the ball from the plate), not anywhere far from the plate. Only
-    right after a clause beside one object; otherwise ``clause`` as it is."""
+    right after a clause beside one object; otherwise ``clause`` as it is. (When one of
+    the two holds the other, the grounding reads it as far again:
+    :func:`.grounding._side_away_reading`.)"""
     if clause.relation != "far" or len(clause.anchors) != 1 or not clauses:
         return clause
     last = clauses[-1]
@@ -256,7 +258,7 @@ def _side_away(clause: Clause, clauses: list[Clause]) -> Clause:
         last.relation not in ("near", "left", "right", "above", "below")
         or len(last.anchors) != 1
         or last.anchors[0] == clause.anchors[0]
-        or not _SIDE_AWAY.match(clause.text)
+        or not SIDE_AWAY.match(clause.text)
     ):
         return clause
     return Clause("along", (last.anchors[0], clause.anchors[0]), None, clause.text)
