@@ -314,6 +314,7 @@ def test_the_growth_limit_is_a_multiple_of_the_region() -> None:
         ("put it just off the left side of the tray", {"left:1"}),
         ("put it above the left edge of the tray", {"above:1", "left:1"}),
         ("put it outside the tray, near its bottom edge", {"outside:1", "below:1"}),
+        ("put it on the tray's left, near its edge", {"left:1", "near:1"}),
         # the table's edges keep their own reading
         ("put it above the bottom edge of the table", {"inside:T.below"}),
     ],

@@ -1440,6 +1440,12 @@ REWRITES: tuple[Rewrite, ...] = (
         lambda m: _edge_side(m.group(1), m.group(2), ""),
         "put it just off the left side of the tray",
     ),
+    # "on the bowl's left, near its edge": near it
+    _rule(
+        r"\b(near|by|along|at|close to|next to|beside) its (?:edge|rim|border|side|outline)\b",
+        r"\1 it",
+        "on the bowl's left, near its edge",
+    ),
     # "outside the tray, near its bottom edge": below it
     _rule(
         r"\b(?:near|by|along|at|close to|next to|beside) its (left|right|top|bottom|upper|lower)"
