@@ -348,3 +348,20 @@ def test_a_relation_without_its_object_says_so(text: str) -> None:
 
     with pytest.raises(ParseError, match="needs an object after it"):
         program(text, "0000")
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # 0005: bowl 1, domino 5, mug 6; 7000: plate 10
+        ("0005", "put it NNE of the domino", {"above:5", "right:5"}),
+        ("0005", "put it closest to the camera", {"inside:T.below"}),
+        ("0005", "put it as close to me as possible", {"inside:T.below"}),
+        ("0005", "put it toward me from the bowl", {"below:1"}),
+        ("0005", "put it nearer to me than the mug", {"below:6"}),
+        ("7000", "i'd like the duck placed to the left side of the plate", {"left:10"}),
+        ("7000", "put it to the left side of the table", {"inside:T.left"}),
+    ],
+)
+def test_viewer_words_and_compass_points(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == frozenset(want)

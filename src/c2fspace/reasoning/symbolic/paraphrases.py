@@ -262,6 +262,21 @@ REWRITES: tuple[Rewrite, ...] = (
         r"\1 \2",
         "the yellow block on the left-hand side of the table",
     ),
+    # "put it closest to the camera", "as near to me as possible": the front of the table
+    # (the bottom of the picture; "closer to the camera than X" is below X)
+    _rule(
+        r"\b(?:as )?(?:close|closest|nearest|near|closer|nearer)(?: as possible)? to "
+        r"(?:the camera|me|the viewer|us)(?: as possible)?\b(?! than)(?! from)",
+        "near the front edge of the table",
+        "put it closest to the camera",
+    ),
+    # "the duck placed to the left side of the plate": to the left of it
+    _rule(
+        r"\bto the (left|right) side of (?=(?:the|a|an|this|that) )(?!(?:the|a) (?:table|"
+        r"tabletop|image|picture|photo|frame)\b)",
+        r"to the \1 of ",
+        "the duck placed to the left side of the plate",
+    ),
     # "toward the back right", "the front left corner": the camera looks down, the back
     # is the top of the picture
     _rule(
