@@ -357,6 +357,8 @@ def test_a_relation_without_its_object_says_so(text: str) -> None:
         ("0005", "put it NNE of the domino", {"above:5", "right:5"}),
         ("0005", "put it closest to the camera", {"inside:T.below"}),
         ("0005", "put it as close to me as possible", {"inside:T.below"}),
+        # after a noun it still picks that object (the lower bear)
+        ("0005", "put it next to the bear closest to the camera", {"near:3"}),
         ("0005", "put it toward me from the bowl", {"below:1"}),
         ("0005", "put it nearer to me than the mug", {"below:6"}),
         ("7000", "i'd like the duck placed to the left side of the plate", {"left:10"}),

@@ -265,9 +265,10 @@ REWRITES: tuple[Rewrite, ...] = (
     # "put it closest to the camera", "as near to me as possible": the front of the table
     # (the bottom of the picture; "closer to the camera than X" is below X)
     _rule(
-        r"\b(?:as )?(?:close|closest|nearest|near|closer|nearer)(?: as possible)? to "
-        r"(?:the camera|me|the viewer|us)(?: as possible)?\b(?! than)(?! from)",
-        "near the front edge of the table",
+        r"\b(it|them|down|is|be|goes|sits|ends up) (?:as )?(?:close|closest|nearest|near|closer|"
+        r"nearer)(?: as possible)? to (?:the camera|me|the viewer|us)(?: as possible)?\b"
+        r"(?! than)(?! from)",
+        r"\1 near the front edge of the table",
         "put it closest to the camera",
     ),
     # "the duck placed to the left side of the plate": to the left of it
