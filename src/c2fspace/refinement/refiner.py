@@ -105,15 +105,15 @@ def anchored_selection(
     """
     counts = index.counts
     inside = (radius <= 1.0).ravel()
+    limit = ANCHOR_GROWTH * max(float(inside.sum()), float(counts.mean()))
+    if float(counts[selected].sum()) <= limit:
+        return selected, False
     under = np.bincount(index.flat, weights=inside, minlength=index.n) > 0
     (h, w), (big_h, big_w) = index.shape, coarse.shape
     for e in coarse.ellipses:  # the centre, (X + 0.5) * w / W - 0.5 in working pixels
         x = int(np.clip(round((e.cx + 0.5) * w / big_w - 0.5), 0, w - 1))
         y = int(np.clip(round((e.cy + 0.5) * h / big_h - 0.5), 0, h - 1))
         under[index.labels[y, x]] = True
-    limit = ANCHOR_GROWTH * max(float(inside.sum()), float(counts.mean()))
-    if float(counts[selected].sum()) <= limit:
-        return selected, False
     return under, True
 
 
