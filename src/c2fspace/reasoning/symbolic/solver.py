@@ -521,11 +521,11 @@ def _middle_field(objs: list[SceneObject], g: Grounding) -> np.ndarray:
     hull (the convex hull of their centres, widened by ``between_half[0]`` px so that
     objects in a row still have one) that best trades room for closeness to the
     middle: the largest d(p) - |p - c| / 2, where c is the mean of their centres and
-    d(p) the distance to the nearest object of the scene (a container's inside is
-    room), capped at
-    ``between_half[1]`` px. Objects in a triangle give about c; objects in a row, the
-    gap next to the middle one; an object lying at c, the free space beside it. The
-    radius is clip(0.6 d(p*), ``between_half``), as wide as the two-object ellipse."""
+    d(p) the distance to the nearest object of the scene other than the one being
+    moved (a container's inside is room), capped at ``between_half[1]`` px. Objects in
+    a triangle give about c; objects in a row, the gap next to the middle one; an
+    object lying at c, the free space beside it. The radius is clip(0.6 d(p*),
+    ``between_half``), as wide as the two-object ellipse."""
     import cv2
 
     ex, k = EXTENTS, _scale(g)
@@ -538,6 +538,8 @@ def _middle_field(objs: list[SceneObject], g: Grounding) -> np.ndarray:
     hull = cv2.dilate(hull, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1,) * 2))
     occupied = np.zeros((h, w), dtype=bool)
     for o in g.scene.objects:
+        if o is g.target:  # the object being moved leaves its place (allowed_space)
+            continue
         # a tray's or a bowl's inside is room to put things in, its rim is not
         occupied |= o.mask & ~container_interior(o) if o.is_container else o.mask
     room = distance_to(occupied)
