@@ -192,15 +192,12 @@ def _side_away_reading(query: Query, scene: Scene) -> Query:
             toward, origin = (resolve_reference(r, scene).objects for r in c.anchors)
         except ObjectNotFoundError:
             continue
-        held = any(
-            (container_interior(b) | b.mask)[int(round(a.centroid[1])), int(round(a.centroid[0]))]
-            or (container_interior(a) | a.mask)[
-                int(round(b.centroid[1])), int(round(b.centroid[0]))
-            ]
-            for a in toward
-            for b in origin
-        )
-        if held:
+
+        def holds(outer: SceneObject, inner: SceneObject) -> bool:
+            x, y = (int(round(v)) for v in inner.centroid)
+            return bool((container_interior(outer) | outer.mask)[y, x])
+
+        if any(holds(b, a) or holds(a, b) for a in toward for b in origin):
             clauses[i] = Clause("far", (c.anchors[1],), None, c.text)
             changed = True
     return replace(query, clauses=tuple(clauses)) if changed else query
