@@ -23,6 +23,7 @@ from c2fspace.reasoning.symbolic.cursor import (
     POS_BLOCKERS,
     POSSESSIVE_LEADS,
     POSSESSIVE_SIDES,
+    SIDE_KEY,
     TABLE,
     TABLE_CORNERS,
     TABLE_SIDE,
@@ -38,8 +39,23 @@ from c2fspace.reasoning.symbolic.query import (
     Clause,
     Distance,
     Reference,
+    Selector,
 )
 
+#: "between the plate and the edge of the table" (tokenised "outside the table"), "the
+#: table edge", "the nearest edge of the table": the table's side nearest the object
+_NEAREST_TABLE_EDGE = tuple(
+    tuple(f"{lead} {noun}".split())
+    for noun in ("table", "tabletop")
+    for lead in (
+        "outside the", "the nearest edge of the", "the closest edge of the",
+        "the nearest side of the", "the closest side of the", "the edge of the",
+    )
+) + tuple(
+    ("the", noun, *tail)
+    for noun in ("table", "tabletop")
+    for tail in (("edge",), ("border",), ("is", "edge"), ("is", "border"))
+)  # fmt: skip
 #: "in the middle of A and B": between them
 MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
 #: "in / inside / into / within the left half of X": a part of X's interior
@@ -100,11 +116,13 @@ class ClauseParser(Cursor):
                 if c is not None:
                     return c
             its = self.match(ITS)
-            if its is not None and (self.clauses or self.topic is not None):
+            earlier = self.taken_back if self.taken_back is not None else self.topic
+            if its is not None and (self.clauses or earlier is not None):
                 # "below the mug and to its right": the previous clause's object (or the
-                # object named first: "the third object from the right, to its left")
+                # one a correction took back: "left of the mug, no wait, to its right";
+                # or the object named first: "the third object from the right, to its left")
                 self.i += its[1]
-                anchor = self.clauses[-1].anchors[0] if self.clauses else self.topic
+                anchor = self.clauses[-1].anchors[0] if self.clauses else earlier
                 assert anchor is not None
                 return Clause(str(its[0]), (anchor,), d or self.distance(), self.span(start))
             corner = self.match(TABLE_CORNERS)
@@ -490,7 +508,7 @@ class ClauseParser(Cursor):
             listed = self.elliptic_list()
             if listed is not None:  # "between the red and green blocks"
                 return Clause("between", listed, None, self.span(start))
-            a = self.reference(required=False, bare_open=True)
+            a = self._table_edge() or self.reference(required=False, bare_open=True)
             if a is None:
                 self.i = save
                 return None
@@ -504,7 +522,8 @@ class ClauseParser(Cursor):
                 self.i = mark  # "between the two bears and to the right of the bowl"
                 joined = False
             if joined:
-                b = self.reference(bare_open=True)
+                # "between the plate and the right edge of the table": that edge
+                b = self._table_edge() or self.reference(bare_open=True)
                 b = self._apposition(b) or b  # "... and the tray, the grey one"
                 anchors: tuple[Reference, ...] = (a, *middle, b)
             elif middle:
@@ -584,6 +603,21 @@ class ClauseParser(Cursor):
             # "in the middle of the duck, the block and the domino": between them
             return Clause("between", tuple(anchors_list), d, self.span(start))
         return Clause(relation, tuple(anchors_list), d, self.span(start))
+
+    def _table_edge(self) -> Reference | None:
+        """ "the right edge of the table", "the table's bottom edge": the table with that
+        side as its selector (an anchor of "between"); None (position unchanged) when
+        the words are not an edge or side of the table."""
+        start = self.i
+        side = self._table_part(near_only=True)
+        if side is not None and side in SIDE_KEY:
+            return replace(TABLE, selectors=(Selector(SIDE_KEY[side]),), text=self.span(start))
+        self.i = start
+        for words in _NEAREST_TABLE_EDGE:  # "the edge of the table": the side nearest
+            if tuple(self.t[start : start + len(words)]) == words:
+                self.i = start + len(words)
+                return replace(TABLE, text=self.span(start))
+        return None
 
     def _listed_between(self) -> list[Reference]:
         """After the first object of "between A, B and C": the objects listed after a

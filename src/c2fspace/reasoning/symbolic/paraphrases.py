@@ -79,10 +79,10 @@ _SAME = (
 )
 
 
-#: "it" / "them" as the object of a relation ("right of it", "next to them")
+#: "it" / "them" as the object of a relation ("right of it", "next to them", "to its right")
 _ANCHOR_PRONOUN = (
     r"(?:of|to|from|near|below|above|under|beneath|beside|by|than|behind|past|over|with|"
-    r"under|around|left|right) (?:it|them)\b"
+    r"under|around|left|right) (?:it|them)\b|\b(?:to|on|at|by|along) its\b"
 )
 
 
@@ -247,6 +247,16 @@ def _side_of(m: re.Match[str]) -> str:
     return f"{_SIDE_OF[m.group(2)]} {m.group(1)}"
 
 
+_V_WORD = {"up": "above", "above": "above", "upper": "above", "top": "above"}
+
+
+def _diagonal_from(m: re.Match[str]) -> str:
+    """ "kitty-corner from the plate, down and to the left" -> "below and to the left of
+    the plate"."""
+    v, h = (m.group(2), m.group(3)) if m.group(2) else (m.group(5), m.group(4))
+    return f"{_V_WORD.get(v, 'below')} and to the {h} of {m.group(1)}"
+
+
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
     # "have the robot place it ...", "make the arm put the cup ...": the command itself
@@ -302,6 +312,16 @@ REWRITES: tuple[Rewrite, ...] = (
         r"(?! (?:and|or)\b))",
         "white ",
         "put it near the black and white ball",
+    ),
+    # "not on the left of the mug but on its right": a correction of the side (only where
+    # the second place names the same object; "not near the bowl but by the mug" keeps both)
+    _rule(
+        r"\bnot ((?:on|to|at|in|into|near|next|beside|by|above|below|under|left|right|behind|"
+        r"over|inside|outside|close)\b(?:(?!\bbut\b).){3,80}?),? but (?:rather |instead |"
+        r"actually )?(?=(?:on|to|at|by|along|in|near|next|beside|above|below|under|left|right|"
+        r"behind|over|close)\b.*\b(?:its?|them)\b)",
+        r"\1, no wait, ",
+        "put it not on the left of the mug but on its right",
     ),
     # "put it below the mug, no wait, put it right of the tray": the speaker's last word
     # counts. Where the new place names the old one's object ("..., no wait, right of it")
@@ -1483,6 +1503,39 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     # "..., on the same side" (of what, unsaid): nothing to read
     _rule(r",? (?:on|at) the same side\s*(?=$|[.!?])", "", "above the mug, on the same side"),
+    # "kitty-corner from the plate, down and to the left": the diagonal it names
+    _rule(
+        r"\b(?:(?:kitty|catty|cater)[- ]?corner(?:ed)?|diagonally|diagonal)(?: across)? (?:from|to) "
+        + NP_WORDS
+        + r",? (?:going |heading |toward the |towards the |to the |on the )?(?:(up|down|above|"
+        r"below|upper|lower|top|bottom)(?: and | )(?:to the )?(left|right)|(left|right)(?: and | )"
+        r"(up|down|above|below|upper|lower|top|bottom))\b",
+        _diagonal_from,
+        "put it kitty-corner from the plate, down and to the left",
+    ),
+    # "diagonally to the right of the plate": to its right (which diagonal is unsaid)
+    _rule(
+        r"\bdiagonally (?=(?:to|on) the (?:left|right) (?:side )?of\b)",
+        "",
+        "put it diagonally to the right of the plate",
+    ),
+    # "due east of the domino", "directly north of": the compass point itself
+    _rule(r"\bdue (north|south|east|west)", r"\1", "put it due east of the domino"),
+    # "the thing that looks like a duck", "the object shaped like a ball": a duck, a ball
+    _rule(
+        r"\b(?:the|a) (?:thing|object|item|toy|one|shape)(?: that| which)? (?:looks|look|looking|"
+        r"is shaped|shaped|resembles|resembling)(?: like| as)? (?:a|an|the) ",
+        "the ",
+        "put it right of the thing that looks like a duck",
+    ),
+    # "put it in the tray, top left (corner)": that corner of the container
+    _rule(
+        r"\b((?:in|on|into|onto|inside) (?:the|a) (?:[a-z]+ ){0,2}?[a-z]+),? (?:in the |at the |"
+        r"on the |toward the |towards the )?(top|bottom|upper|lower) ?(left|right)(?: hand)?"
+        r"(?: corner| part| side| area| quarter)?\s*(?=$|[.!?])",
+        r"\1 in the \2 \3",
+        "put it on the tray, top left",
+    ),
     _rule(r"-", " ", "teddy-bear"),
     _rule(r";", " , ", "left of the ring; above the cube"),  # a clause boundary
     _rule(r"\b(colou?red|tinted|hued)\b", " ", "the rose coloured bowl"),

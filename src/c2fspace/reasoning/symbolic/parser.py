@@ -81,7 +81,16 @@ NEGATED = {"near": "far", "far": "near", "inside": "outside", "outside": "inside
 
 
 def _on_table(c: Clause) -> bool:
-    return c.relation == "inside" and all(a.noun == "table" for a in c.anchors)
+    """ "on the table": where everything is, dropped beside another clause; "in the middle
+    of the table" says more and is kept."""
+    return (
+        c.relation == "inside"
+        and all(a.noun == "table" for a in c.anchors)
+        and not _MIDDLE & set(c.text.split())
+    )
+
+
+_MIDDLE = frozenset({"middle", "centre", "center", "midpoint", "central", "centrally"})
 
 
 #: the first word of a table part that may name a part of the container before it

@@ -496,12 +496,15 @@ def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
     objs: list[SceneObject] = []
     for ref in clause.anchors:
         objs += list(g.of(ref).objects)
-    if len(objs) < 2:
+    edge = table_edge_gap(g, clause)
+    if edge is None and len(objs) < 2:
         raise ReasoningError(f"'between' needs two objects, the scene has {len(objs)} for it")
-    if len(objs) > 2:  # "between A, B and C", "among the three balls"
+    if edge is None and len(objs) > 2:  # "between A, B and C", "among the three balls"
         return _middle_field(objs, g)
-    a, b = objs[:2]
-    (ax, ay), (bx, by) = a.centroid, b.centroid
+    if edge is not None:  # "between the plate and the right edge of the table"
+        (ax, ay), (bx, by) = edge
+    else:
+        (ax, ay), (bx, by) = objs[0].centroid, objs[1].centroid
     n = math.hypot(bx - ax, by - ay)
     if n < 1e-6:
         raise ReasoningError("'between': the two objects share a centre")
@@ -514,6 +517,47 @@ def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
     r = elliptical_radius(e, (h, w))
     # r = 1 on the boundary; in pixels near it, (r - 1) * half_w is about the distance
     return _region((r - 1.0) * half_w, -np.inf, 0.0, g)
+
+
+def table_edge_gap(
+    g: Grounding, clause: Clause
+) -> tuple[tuple[float, float], tuple[float, float]] | None:
+    """For "between X and the right edge of the table" (one object and the table): the
+    gap's two ends in image pixels (x, y), X's outline where it faces the edge and the
+    point of the edge straight across from X's centre; None when no anchor is the table.
+
+    The edge is the table box's side (the workspace's bounding box, else the image's)
+    named by the table reference's selector ("left", "right", "top", "bottom"); with no
+    side said ("the edge of the table") the side nearest X.
+
+    Raises:
+        ReasoningError: the table is not paired with exactly one object.
+    """
+    tables = [r for r in clause.anchors if g.of(r).table]
+    if not tables:
+        return None
+    objs = [o for r in clause.anchors for o in g.of(r).objects]
+    if len(tables) != 1 or len(objs) != 1:
+        raise ReasoningError(
+            "'between' with the table's edge needs exactly one object on the other side "
+            f"(got {len(objs)})"
+        )
+    x0, y0, tw, th = table_box(g.scene.shape, g.scene.workspace)
+    x1, y1 = x0 + tw - 1.0, y0 + th - 1.0
+    obj = objs[0]
+    ox, oy = obj.centroid
+    bx0, by0, bx1, by1 = obj.bbox
+    sides = [s.key for s in tables[0].selectors if s.key in ("left", "right", "top", "bottom")]
+    gaps = {"left": bx0 - x0, "right": x1 - bx1, "top": by0 - y0, "bottom": y1 - by1}
+    side = sides[0] if sides else min(gaps, key=lambda k: gaps[k])
+    ends = {
+        "left": ((bx0, oy), (x0, oy)),
+        "right": ((bx1, oy), (x1, oy)),
+        "top": ((ox, by0), (ox, y0)),
+        "bottom": ((ox, by1), (ox, y1)),
+    }
+    (ax, ay), (ex_, ey) = ends[side]
+    return (float(ax), float(ay)), (float(ex_), float(ey))
 
 
 def _middle_field(objs: list[SceneObject], g: Grounding) -> np.ndarray:

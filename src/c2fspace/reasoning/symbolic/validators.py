@@ -21,6 +21,7 @@ from c2fspace.reasoning.symbolic.grounding import DIRECTIONS, Grounding, centre
 from c2fspace.reasoning.symbolic.pixel_maps import distance_to
 from c2fspace.reasoning.symbolic.query import Clause
 from c2fspace.reasoning.symbolic.resolve import container_interior, interior_part
+from c2fspace.reasoning.symbolic.solver import table_edge_gap
 
 __all__ = ["Check", "check_physical", "check_semantic"]
 
@@ -110,6 +111,22 @@ def check_semantic(g: Grounding, mask: np.ndarray) -> Check:
     return Check(ok, tuple(reasons))
 
 
+def _on_segment(
+    ax: float, ay: float, bx: float, by: float, cx: float, cy: float, unit: float, what: str
+) -> tuple[bool, str]:
+    """Whether pixel (cx, cy) lies between pixels (ax, ay) and (bx, by): 0.2-0.8 of the
+    way along the segment and at most 0.75 ``unit`` px off its line."""
+    vx, vy = bx - ax, by - ay
+    n2 = max(vx * vx + vy * vy, 1e-9)
+    t = ((cx - ax) * vx + (cy - ay) * vy) / n2
+    p = abs(-(cx - ax) * vy + (cy - ay) * vx) / math.sqrt(n2)
+    good = 0.2 <= t <= 0.8 and p <= 0.75 * unit
+    return good, (
+        f"the region's centre lies {'' if good else 'not '}between {what} "
+        f"(at {t:.2f} of the way, {p:.0f} px off the line joining them)"
+    )
+
+
 def _check_clause(g: Grounding, clause: Clause, mask: np.ndarray) -> tuple[bool, str]:
     ys, xs = np.nonzero(mask)
     cx, cy = float(xs.mean()), float(ys.mean())
@@ -117,6 +134,10 @@ def _check_clause(g: Grounding, clause: Clause, mask: np.ndarray) -> tuple[bool,
     rel = clause.relation
     if rel == "between":
         objs = [o for r in clause.anchors for o in g.of(r).objects]
+        edge = table_edge_gap(g, clause)
+        if edge is not None:  # "between the plate and the table's right edge"
+            (ax, ay), (bx, by) = edge
+            return _on_segment(ax, ay, bx, by, cx, cy, unit, "the object and the edge")
         if len(objs) < 2:
             return False, "it needs two objects"
         if len(objs) > 2:  # the middle of several: inside the hull of their centres
@@ -130,15 +151,7 @@ def _check_clause(g: Grounding, clause: Clause, mask: np.ndarray) -> tuple[bool,
                 f"({inside:.0f} px inside the outline joining their centres)"
             )
         (ax, ay), (bx, by) = objs[0].centroid, objs[1].centroid
-        vx, vy = bx - ax, by - ay
-        n2 = vx * vx + vy * vy
-        t = ((cx - ax) * vx + (cy - ay) * vy) / n2
-        p = abs(-(cx - ax) * vy + (cy - ay) * vx) / math.sqrt(n2)
-        good = 0.2 <= t <= 0.8 and p <= 0.75 * unit
-        return good, (
-            f"the region's centre lies {'' if good else 'not '}between them "
-            f"(at {t:.2f} of the way, {p:.0f} px off the line joining them)"
-        )
+        return _on_segment(ax, ay, bx, by, cx, cy, unit, "them")
     if rel == "along":
         toward, origin = (g.of(r) for r in clause.anchors)
         pt, po = centre(toward, g.scene), centre(origin, g.scene)
