@@ -18,6 +18,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-j [--show]  # ... and fresh_sentences_j.txt
     python tests/reasoning/heldout.py --fresh-k [--show]  # ... and fresh_sentences_k.txt
     python tests/reasoning/heldout.py --fresh-l [--show]  # ... and fresh_sentences_l.txt
+    python tests/reasoning/heldout.py --fresh-m [--show]  # ... and fresh_sentences_m.txt
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ FRESH_I = Path(__file__).parent / "data" / "fresh_sentences_i.txt"
 FRESH_J = Path(__file__).parent / "data" / "fresh_sentences_j.txt"
 FRESH_K = Path(__file__).parent / "data" / "fresh_sentences_k.txt"
 FRESH_L = Path(__file__).parent / "data" / "fresh_sentences_l.txt"
+FRESH_M = Path(__file__).parent / "data" / "fresh_sentences_m.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -181,6 +183,7 @@ def main(argv: list[str]) -> int:
         "--fresh-j": FRESH_J,
         "--fresh-k": FRESH_K,
         "--fresh-l": FRESH_L,
+        "--fresh-m": FRESH_M,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)

@@ -147,3 +147,38 @@ def test_a_plural_before_the_edge_is_between_them_and_at_the_edge() -> None:
     # "between the yellow blocks and the right edge": between the two, at the table's right
     text = "put it between the yellow blocks and the right edge of the table"
     assert program(text, "0004") == {"between:5+6", "inside:T.right"}
+
+
+# ----------------------------------------------------------------------------- batch M
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # p001: cylinder 6 and disk 7; "disc" is the disk's own word, not the cylinder's
+        ("p001", "put it left of the disc", {"left:7"}),
+        ("p001", "put it left of the disk", {"left:7"}),
+        ("p001", "put it above the grey oval", {"above:7"}),
+        # "in the middle of the table" says more than "on the table": it is kept
+        (
+            "0000",
+            "put the ball in the middle of the table but not in the tray",
+            {"inside:T", "outside:1"},
+        ),
+        ("0000", "put the ball on the table next to the domino", {"near:7"}),
+    ],
+)
+def test_spelling_variants_shapes_and_the_middle_of_the_table(
+    scene_id: str, text: str, want: set[str]
+) -> None:
+    assert program(text, scene_id) == want
+
+
+def test_the_middle_of_the_table_outside_the_tray_is_off_the_tray() -> None:
+    sc = scene("0000")  # the tray lies in the middle of the table
+    g, _ = read_in_scene("put the ball in the middle of the table but not in the tray", sc)
+    part = best_region(g)[1]
+    tray = sc.object_by_id(1)
+    assert part.any() and not (part & tray.mask).any()
+    x, y = _centre(part)
+    assert np.hypot(x - 320, y - 240) < 200

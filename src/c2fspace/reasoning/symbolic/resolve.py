@@ -141,6 +141,14 @@ def canonical_nouns(word: str | None) -> set[str]:
     return _SYNONYM_OF.get(key, {key})
 
 
+#: one word spelled two ways ("the disc" is the object labelled "disk", not the cylinder)
+_SPELLINGS = {"disc": "disk", "discs": "disks", "grey": "gray", "colour": "color"}
+
+
+def _spelled(words: str) -> str:
+    return " ".join(_SPELLINGS.get(w, w) for w in words.split())
+
+
 def same_noun(label: str | None, noun: str) -> float | None:
     """How well ``label`` matches ``noun``: 0 exact (or a word of the noun's one synonym
     group: a "cube" label for "block"), 1 a synonym or a category word that covers it ("the
@@ -258,7 +266,8 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
     if not (ref.plural or ref.selectors or ref.color) and ref.word and min(levels) == 0:
         # "the cube" when the scene labels one object "cube" and others "block": that one
         # ("the third cube from the right", "the blue block" still count them all)
-        exact = [o for o in cands if o.label and " ".join(tokenize(o.label)) == ref.word]
+        word = _spelled(ref.word)
+        exact = [o for o in cands if o.label and _spelled(" ".join(tokenize(o.label))) == word]
         if exact:
             cands = exact
     if ref.color is not None:
