@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from heldout import program, scene  # noqa: E402
 
 from c2fspace.core.errors import ReasoningError  # noqa: E402
+from c2fspace.pipeline import Grounder  # noqa: E402
 from c2fspace.reasoning.symbolic.backend import read_in_scene  # noqa: E402
 from c2fspace.reasoning.symbolic.solver import best_region, table_edge_gap  # noqa: E402
 from c2fspace.reasoning.symbolic.validators import check_semantic  # noqa: E402
@@ -182,3 +183,28 @@ def test_the_middle_of_the_table_outside_the_tray_is_off_the_tray() -> None:
     assert part.any() and not (part & tray.mask).any()
     x, y = _centre(part)
     assert np.hypot(x - 320, y - 240) < 200
+
+
+# ----------------------------------------------------------------------------- plain far
+
+
+def test_far_relaxed_by_the_rest_of_a_chain_keeps_a_third_of_the_table() -> None:
+    """A six-clause peer task whose bands do not meet: "far from the grey dish" is
+    relaxed to what the other clauses allow, but never below a third of the table's
+    diagonal from the dish where the rest still leaves room (its plain meaning)."""
+    import peer_tabletop as pt
+
+    task = pt.make_tasks(35, 1)[34]
+    assert task.instruction.startswith("put the brown ring in between the brown bowl")
+    # the coarse stage's own reading, with the moved brown ring identified by the Grounder
+    part = Grounder.default(refine=False).ground(task.scene, task.instruction).coarse.support
+    assert part is not None and part.any()
+    ys, xs = np.nonzero(part)
+    held = [
+        all(
+            pt.holds(rel, [task.things[i] for i in ids], (x, y), task.table)
+            for rel, ids in task.clauses
+        )
+        for x, y in zip(xs[::7], ys[::7], strict=True)
+    ]
+    assert np.mean(held) >= 0.8

@@ -157,6 +157,14 @@ def _far_within_the_rest(
             floor = max(2.0 * _near_reach(o, g) for o in objs)
             lo = max(FAR_SHARE * dstar, floor)
             out = out * s._plateau(d, lo, np.inf, soft).astype(np.float32)
+            # and a third of the table from X's centre wherever the rest allows it: only
+            # the share of the largest distance is relaxed, not the table's measure
+            centres = [o.centroid for o in objs]
+            xs, ys = pixel_grid(g.scene.shape)
+            cd = np.minimum.reduce([np.hypot(xs - cx, ys - cy) for cx, cy in centres])
+            span = FAR_DIAGONAL * _table_diagonal(g)
+            if (room & (cd >= span)).any():
+                out = out * s._plateau(cd, span, np.inf, soft).astype(np.float32)
     if float((out * allowed).max(initial=0.0)) < 0.5:
         return None
     return out
