@@ -88,6 +88,12 @@ def test_a_correction_of_the_side(text: str, want: set[str]) -> None:
             "put it between the plate and the bottom edge of the table",
             {"between:4,T.below"},
         ),
+        ("0000", "put it between the domino and the bottom of the table", {"between:7,T.below"}),
+        (
+            "0010",
+            "put it in the gap between the duck and the left side of the table",
+            {"between:8,T.left"},
+        ),
         # no side said: the side nearest the object
         ("0000", "put it between the domino and the edge of the table", {"between:7,T"}),
         ("0000", "put it between the plate and the table edge", {"between:5,T"}),

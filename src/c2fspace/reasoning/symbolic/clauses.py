@@ -605,11 +605,11 @@ class ClauseParser(Cursor):
         return Clause(relation, tuple(anchors_list), d, self.span(start))
 
     def _table_edge(self) -> Reference | None:
-        """ "the right edge of the table", "the table's bottom edge": the table with that
-        side as its selector (an anchor of "between"); None (position unchanged) when
-        the words are not an edge or side of the table."""
+        """ "the right edge of the table", "the table's bottom edge", "the bottom of the
+        table": the table with that side as its selector (an anchor of "between"); None
+        (position unchanged) when the words are not an edge or side of the table."""
         start = self.i
-        side = self._table_part(near_only=True)
+        side = self._table_part(near_only=False)  # "the bottom of the table" too
         if side is not None and side in SIDE_KEY:
             return replace(TABLE, selectors=(Selector(SIDE_KEY[side]),), text=self.span(start))
         self.i = start
