@@ -51,6 +51,8 @@ def _centre(mask: np.ndarray) -> np.ndarray:
         ("0000", "put it diagonally to the right of the plate", {"right:5"}),
         ("7000", "put it to the right of the thing that looks like a duck", {"right:9"}),
         ("0010", "put it on the tray, top left", {"inside:1.above.left"}),
+        ("0000", "put it so that it lines up with the domino vertically, above it", {"above:7"}),
+        ("0000", "put it in line with the plate horizontally, to its left", {"left:5"}),
         ("0010", "put it in the tray, bottom right corner", {"inside:1.below.right"}),
     ],
 )

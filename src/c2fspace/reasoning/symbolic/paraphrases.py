@@ -625,6 +625,12 @@ REWRITES: tuple[Rewrite, ...] = (
         r", so that \1 is ",
         "left of the box with the bowl below it",
     ),
+    # "lines up with the domino vertically, above it": the axis said after the object
+    _rule(
+        r"\b(" + _ALIGNED + NP_WORDS + r") (?:vertically|horizontally)\b",
+        r"\1",
+        "put it so that it lines up with the domino vertically, above it",
+    ),
     # "level with the bowl, on its right", "at the same height as the bowl but further
     # left", "in line with the ring, above it": the side named after the alignment
     _rule(
