@@ -216,3 +216,15 @@ def test_far_relaxed_by_the_rest_of_a_chain_keeps_a_third_of_the_table() -> None
         for x, y in zip(xs[::7], ys[::7], strict=True)
     ]
     assert np.mean(held) >= 0.8
+
+
+def test_an_object_against_the_edge_leaves_no_gap_and_says_so() -> None:
+    from c2fspace.core.scene import Scene, SceneObject
+    from c2fspace.reasoning.symbolic.solver import clause_field
+
+    mask = np.zeros((100, 140), dtype=bool)
+    mask[40:60, 120:140] = True  # flush with the image's right border
+    sc = Scene(image=np.zeros((100, 140, 3), np.uint8), objects=[SceneObject(mask, "block", id=1)])
+    g, _ = read_in_scene("put it between the block and the right edge of the table", sc)
+    with pytest.raises(ReasoningError, match="touches the table's edge"):
+        clause_field(g, g.query.clauses[0])

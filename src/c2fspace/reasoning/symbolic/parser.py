@@ -35,7 +35,7 @@ from dataclasses import replace
 from functools import cache
 
 from c2fspace.core.errors import ParseError
-from c2fspace.reasoning.symbolic.clauses import ClauseParser
+from c2fspace.reasoning.symbolic.clauses import MIDDLE_WORDS, ClauseParser
 from c2fspace.reasoning.symbolic.cursor import (
     ALTERNATIVES,
     AMOUNTS,
@@ -86,11 +86,8 @@ def _on_table(c: Clause) -> bool:
     return (
         c.relation == "inside"
         and all(a.noun == "table" for a in c.anchors)
-        and not _MIDDLE & set(c.text.split())
+        and not (MIDDLE_WORDS | {"central", "centrally"}) & set(c.text.split())
     )
-
-
-_MIDDLE = frozenset({"middle", "centre", "center", "midpoint", "central", "centrally"})
 
 
 #: the first word of a table part that may name a part of the container before it

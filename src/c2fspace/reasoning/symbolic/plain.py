@@ -144,6 +144,7 @@ def _far_within_the_rest(
     if not room.any():
         return None
     soft = s.EXTENTS.soft * s._scale(g)
+    span = FAR_DIAGONAL * _table_diagonal(g)
     out = rest
     for i in far:
         for ref in clauses[i].anchors:
@@ -159,10 +160,7 @@ def _far_within_the_rest(
             out = out * s._plateau(d, lo, np.inf, soft).astype(np.float32)
             # and a third of the table from X's centre wherever the rest allows it: only
             # the share of the largest distance is relaxed, not the table's measure
-            centres = [o.centroid for o in objs]
-            xs, ys = pixel_grid(g.scene.shape)
-            cd = np.minimum.reduce([np.hypot(xs - cx, ys - cy) for cx, cy in centres])
-            span = FAR_DIAGONAL * _table_diagonal(g)
+            cd = _centre_distance_from(g, ref)
             if (room & (cd >= span)).any():
                 out = out * s._plateau(cd, span, np.inf, soft).astype(np.float32)
     if float((out * allowed).max(initial=0.0)) < 0.5:
@@ -176,6 +174,17 @@ def _distance_from(g: Grounding, ref: Reference) -> np.ndarray:
     which may be any of them). ``ref`` must name at least one object."""
     masks = [distance_to(o.mask) for o in g.of(ref).objects]
     return np.minimum.reduce(masks) if ref.plural else np.maximum.reduce(masks)
+
+
+def _centre_distance_from(g: Grounding, ref: Reference) -> np.ndarray:
+    """float32 (H, W): each pixel's distance to the centres of the objects ``ref`` names,
+    nearest for a plural and farthest for an ambiguous one, as :func:`_distance_from`."""
+    xs, ys = pixel_grid(g.scene.shape)
+    ds = [
+        np.hypot(xs - cx, ys - cy).astype(np.float32)
+        for cx, cy in (o.centroid for o in g.of(ref).objects)
+    ]
+    return np.minimum.reduce(ds) if ref.plural else np.maximum.reduce(ds)
 
 
 def _farther(g: Grounding, clause: Clause, room: np.ndarray) -> np.ndarray | None:

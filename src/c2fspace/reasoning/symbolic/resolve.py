@@ -142,7 +142,7 @@ def canonical_nouns(word: str | None) -> set[str]:
 
 
 #: one word spelled two ways ("the disc" is the object labelled "disk", not the cylinder)
-_SPELLINGS = {"disc": "disk", "discs": "disks", "grey": "gray", "colour": "color"}
+_SPELLINGS = {"disc": "disk", "discs": "disks", "grey": "gray"}
 
 
 def _spelled(words: str) -> str:

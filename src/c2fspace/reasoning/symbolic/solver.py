@@ -497,17 +497,21 @@ def _between_field(g: Grounding, clause: Clause) -> np.ndarray:
     for ref in clause.anchors:
         objs += list(g.of(ref).objects)
     edge = table_edge_gap(g, clause)
-    if edge is None and len(objs) < 2:
-        raise ReasoningError(f"'between' needs two objects, the scene has {len(objs)} for it")
-    if edge is None and len(objs) > 2:  # "between A, B and C", "among the three balls"
-        return _middle_field(objs, g)
     if edge is not None:  # "between the plate and the right edge of the table"
         (ax, ay), (bx, by) = edge
+    elif len(objs) < 2:
+        raise ReasoningError(f"'between' needs two objects, the scene has {len(objs)} for it")
+    elif len(objs) > 2:  # "between A, B and C", "among the three balls"
+        return _middle_field(objs, g)
     else:
         (ax, ay), (bx, by) = objs[0].centroid, objs[1].centroid
     n = math.hypot(bx - ax, by - ay)
     if n < 1e-6:
-        raise ReasoningError("'between': the two objects share a centre")
+        raise ReasoningError(
+            f"'between': {objs[0].describe()} touches the table's edge, there is no gap"
+            if edge is not None
+            else "'between': the two objects share a centre"
+        )
     ex, k = EXTENTS, _scale(g)
     half_len = ex.between * n
     half_w = _clip(half_len / 2.0, ex.between_half[0] * k, ex.between_half[1] * k)
