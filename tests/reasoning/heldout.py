@@ -19,6 +19,8 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-k [--show]  # ... and fresh_sentences_k.txt
     python tests/reasoning/heldout.py --fresh-l [--show]  # ... and fresh_sentences_l.txt
     python tests/reasoning/heldout.py --fresh-m [--show]  # ... and fresh_sentences_m.txt
+    python tests/reasoning/heldout.py --fresh-n [--show]  # ... and fresh_sentences_n.txt
+    python tests/reasoning/heldout.py --fresh-o [--show]  # ... and fresh_sentences_o.txt
 """
 
 from __future__ import annotations
@@ -46,6 +48,8 @@ FRESH_J = Path(__file__).parent / "data" / "fresh_sentences_j.txt"
 FRESH_K = Path(__file__).parent / "data" / "fresh_sentences_k.txt"
 FRESH_L = Path(__file__).parent / "data" / "fresh_sentences_l.txt"
 FRESH_M = Path(__file__).parent / "data" / "fresh_sentences_m.txt"
+FRESH_N = Path(__file__).parent / "data" / "fresh_sentences_n.txt"
+FRESH_O = Path(__file__).parent / "data" / "fresh_sentences_o.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -184,6 +188,8 @@ def main(argv: list[str]) -> int:
         "--fresh-k": FRESH_K,
         "--fresh-l": FRESH_L,
         "--fresh-m": FRESH_M,
+        "--fresh-n": FRESH_N,
+        "--fresh-o": FRESH_O,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
