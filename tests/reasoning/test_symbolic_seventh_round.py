@@ -26,7 +26,8 @@ SCENE_7000 = [
     # verbs with particles, the open part of the table, hedged contact
     ("line the duck up with the plate", "near:10"),
     ("tuck the duck in next to the jenga block", "near:7"),
-    ("put the duck on the empty side of the table", "inside:T"),
+    # (stop 31: "the empty side" is away from everything, as batch N's author read it)
+    ("put the duck on the empty side of the table", "far:*"),
     ("put the duck near but not on the plate", "near:10"),
     ("put the duck next to the tray so that it doesn't block the plate", "near:1"),
     # ... but it still picks one of two lego bricks, and "leftmost" stays a rank

@@ -56,6 +56,8 @@ _NEAREST_TABLE_EDGE = tuple(
     for noun in ("table", "tabletop")
     for tail in (("edge",), ("border",), ("is", "edge"), ("is", "border"))
 )  # fmt: skip
+#: the verbs after a subject: "A, B is ..." starts a sentence about B, no list of A and B
+_PREDICATES = frozenset({"is", "are", "sits", "sit", "lies", "lie", "stands", "stand"})
 #: "in the middle of A and B": between them
 MIDDLE_WORDS = frozenset({"middle", "centre", "center", "midpoint"})
 #: "in / inside / into / within the left half of X": a part of X's interior
@@ -237,7 +239,11 @@ class ClauseParser(Cursor):
         bowl is to the left of it": the moved object is on the *other* side of the bowl
         (right of it, left of it). None (the cursor unchanged) when the words are not that."""
         save = self.i
-        if self.take(INVERSE_LEADS) is None or self.peek() in ("it", "its", None):
+        # "with the ring below it and the tub above it": the lead said once for both
+        goes_on = self.inverse_end >= 0 and all(
+            w in (",", "and", "also") for w in self.t[self.inverse_end : self.i]
+        )
+        if (self.take(INVERSE_LEADS) is None and not goes_on) or self.peek() in ("it", "its", None):
             self.i = save
             return None
         after_lead = self.i
@@ -254,6 +260,7 @@ class ClauseParser(Cursor):
             self.take(INVERSE_LINKS)
             clause = self._inverse_side(start, save, ref)
             if clause is not None:
+                self.inverse_end = self.i
                 return clause
         self.i = save
         return None
@@ -562,6 +569,7 @@ class ClauseParser(Cursor):
                 anchors_list[-1] = same
                 continue
             either = self.peek() == "or" or self.t[self.i : self.i + 2] == [",", "or"]
+            comma = self.peek() == ","
             if self.accept("and") or self.accept("or") or self.accept(","):
                 self.accept("also")
                 self.accept("or")
@@ -572,7 +580,8 @@ class ClauseParser(Cursor):
                     self.i = mark
                     break
                 nxt = self.reference(required=False)
-                if nxt is None:
+                if nxt is None or (comma and self.peek() in _PREDICATES):
+                    # ("below the football, the ball is on the right": a new sentence)
                     self.i = mark
                     break
                 if either:  # "the box or crate", "the ring or the cylinder on the right"

@@ -195,6 +195,8 @@ class Cursor:
         #: (position, clauses read, id of the object to move) from which no clause can
         #: start (ClauseParser.clause's filler scan already tried them)
         self.no_clause: set[tuple[int, int, int]] = set()
+        #: where the last "with X below it" clause ended: "... and Y above it" goes on
+        self.inverse_end = -1
 
     def end(self) -> bool:
         return self.i >= len(self.t)

@@ -109,7 +109,7 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
     that name one object of its kind without them say where it goes
     (:func:`anchor_reading`), unless the clauses it makes cannot hold together."""
     query = _narrowed(query, scene)
-    query = _destination_reading(query, scene)
+    query = _narrowed(_destination_reading(query, scene), scene)
     query = _side_away_reading(query, scene)
     split = anchor_reading(query, scene)
     if split is not query:

@@ -90,7 +90,10 @@ def _tokens(text: str) -> tuple[str, ...]:
 
     t = rewrite(_fold(text).lower())
     # "#5": an object id as the scene's listings write it (a token of its own)
-    return tuple(re.findall(r"#\d+|\d+(?:\.\d+)?|[a-z]+|,", t))
+    tokens = re.findall(r"#\d+|\d+(?:\.\d+)?|[a-z]+|,", t)
+    while tokens and tokens[-1] == ",":  # "left of the mug!": the end says nothing
+        tokens.pop()
+    return tuple(tokens)
 
 
 def phrase_table(entries: Iterable[tuple[str, object]]) -> dict[tuple[str, ...], object]:

@@ -181,7 +181,7 @@ def _other_than(m: re.Match[str]) -> str:
 _NEAR_CM = 10.0
 _CM_PER = {"mm": 0.1, "millimet": 0.1, "cm": 1.0, "centimet": 1.0, "inch": 2.54}
 _SMALL_AMOUNTS = {"a few": 3.0, "a couple of": 2.0, "a couple": 2.0, "one": 1.0, "two": 2.0,
-                  "three": 3.0, "four": 4.0, "five": 5.0, "a": 1.0}  # fmt: skip
+                  "three": 3.0, "four": 4.0, "five": 5.0, "a": 1.0, "an": 1.0}  # fmt: skip
 
 
 def _measured_from(m: re.Match[str]) -> str:
@@ -265,6 +265,123 @@ REWRITES: tuple[Rewrite, ...] = (
         r"gripper|manipulator)(?: to)? (?=[a-z])",
         "",
         "have the robot place it below the plate",
+    ),
+    # "er, would you ...", "umm put it ...", "uh, left of the mug": hesitations say nothing
+    _rule(
+        r"(?<![\d.])\b(?:u+h*m+|u+h+|e+r+m*|e+h+m+|h+m+|a+h+|o+h+)\b,?",
+        " ",
+        "er, would you put the mug behind the can",
+    ),
+    # "put it comma left of the duck period": punctuation said aloud (a transcript)
+    _rule(
+        r"\b(?:comma|period|full stop|question mark|exclamation (?:mark|point)|semicolon|new ?line)\b",
+        " , ",
+        "put it comma left of the duck period",
+    ),
+    # "target: near domino", "goal: left of the tray": a label before the place
+    _rule(
+        r"^\s*(?:target|goal|destination|task|command|instruction|location|spot|position|where|"
+        r"place|region)\s*:\s*",
+        "",
+        "target: near domino",
+    ),
+    # "duck -> W of plate", "N of the mug": a compass point by its letter
+    _rule(
+        r"\b([nsew])(?= of\b)",
+        lambda m: {"n": "north", "s": "south", "e": "east", "w": "west"}[m.group(1)],
+        "duck -> w of plate",
+    ),
+    # "uh put the duck next to the the mug", "to the to the right": a word said twice
+    # (not a shade word: "light light blue" is a colour of its own)
+    _rule(
+        r"\b(?!(?:light|dark|pale|deep|very|far|really|bright)\b)([a-z]+(?: [a-z]+)?)(?: \1\b)+",
+        r"\1",
+        "next to the the mug",
+    ),
+    # "at left side from the tray", "near from the bowl", "more down from the domino":
+    # the words a learner of English may use
+    _rule(
+        r"\b(?:at|on|to|in) (?:the )?(left|right) side from\b", r"to the \1 of", "at left side from"
+    ),
+    _rule(r"\b(near|close|next) from\b", r"\1 to", "put the block near from the bowl"),
+    _rule(
+        r"\bmore (down|lower|up|higher|left|right) (?:from|than|of)\b",
+        lambda m: {"down": "below", "lower": "below", "up": "above", "higher": "above"}.get(
+            m.group(1), f"to the {m.group(1)} of"
+        ),
+        "put it more down from the domino",
+    ),
+    _rule(r"\b(in|at|into) (middle|centre|center) of\b", r"\1 the \2 of", "in middle of two bowl"),
+    # "closer to the front edge than the mug": that side of the mug
+    _rule(
+        r"\b(?:closer|nearer) to the (front|near|bottom|back|far|rear|top|left|right)(?: hand)?"
+        r"(?: edge| side| end| border)?(?: of the (?:table|tabletop|desk))? than\b",
+        lambda m: {
+            "front": "below",
+            "near": "below",
+            "bottom": "below",
+            "back": "above",
+            "far": "above",
+            "rear": "above",
+            "top": "above",
+        }.get(  # fmt: skip
+            m.group(1), f"to the {m.group(1)} of"
+        ),
+        "put it closer to the front edge than the mug",
+    ),
+    # "away from me, past the domino": past it, seen from the camera (above it)
+    _rule(
+        r"\baway from (?:me|us|the camera|the viewer|the robot),? (?=(?:just )?(?:past|beyond)\b)",
+        "",
+        "place it away from me, past the domino",
+    ),
+    # "..., with it also below the bowl": the same object, more places
+    _rule(
+        r",? with it (?:also |being |sitting |staying |still |lying )*(?=[a-z])",
+        " , and ",
+        "between the rings, with it also below the bowl",
+    ),
+    # "kinda close to the box", "sorta left of it": a hedge on the relation
+    _rule(
+        r"\b(?:kinda|sorta|kind of|sort of)\b(?! (?:the|a|an|this|that)\b)",
+        " ",
+        "kinda close to it",
+    ),
+    # "i'd really like", "i really want": the wish itself
+    _rule(
+        r"\breally (?=(?:like|want|need|love|prefer|appreciate)\b)",
+        "",
+        "i'd really like the block next to the domino",
+    ),
+    # "as far as you possibly can from": as far as you can
+    _rule(
+        r"\b(as (?:far|far away|close|near) as (?:you |it |we )?)possibly ",
+        r"\1",
+        "as far as you possibly can",
+    ),
+    # "the left rear corner", "the right front corner": the side words in either order
+    _rule(
+        r"\b(left|right) (back|rear|front|far|near|top|bottom|upper|lower)(?= (?:hand )?(?:corner|"
+        r"quadrant|quarter)s?\b)",
+        r"\2 \1",
+        "in the left rear corner of the table",
+    ),
+    # "the empty bottom-left corner", "the free left side": the part itself
+    _rule(
+        r"\b(?:empty|emptier|free|open|clear|vacant|unoccupied|uncluttered) (?=(?:(?:top|bottom|"
+        r"upper|lower|left|right|back|rear|front|far|near|north|south|east|west)[- ]?){1,2}(?:hand )?"
+        r"(?:corner|side|edge|end|part|half|area|quadrant|quarter)\b)",
+        "",
+        "put it in the empty bottom-left corner of the table",
+    ),
+    # "on the empty side of the table" (no side named): where nothing is, away from it all
+    # ("the empty area of the table" is any free space: its middle)
+    _rule(
+        r"\b(?:on|at|to|in|into|onto|toward|towards|over on|over at|over to) the (?:empty|emptier|"
+        r"emptiest|free|freer|open|clear|clearer|uncluttered|vacant|unoccupied|less cluttered|least"
+        r" cluttered|less crowded|least crowded|quiet|quieter) (?:side|half|end|corner)(?: of the (?:table|tabletop|desk|workspace)\b|\s*(?=$|[,.!?]))",
+        "far from everything",
+        "set it down on the empty side of the table",
     ),
     # "on the left-hand side of the table": the left side ("hand" adds nothing)
     _rule(
@@ -574,6 +691,13 @@ REWRITES: tuple[Rewrite, ...] = (
         "any cylinder except the green one",
     ),
     _rule(r"\bnon[- ]([a-z]+)\b", _non_colour, "the non-red cylinders"),
+    # "a hand's width from the mug", "two finger widths away from it": a short gap, near
+    _rule(
+        r"\b(?:an?|one|two|a couple of) (?:hand|palm|finger|thumb)(?:'?s)? ?(?:width|breadth)s?"
+        r" (?:(?:away|off|apart) )?from\b",
+        "near",
+        "put the block a hand's width from the mug",
+    ),
     # "a hand's width left of": a short length, like "a little"
     _rule(
         r"\ban? (?:hand|palm|finger|thumb)(?:'?s)? ?(?:width|breadth)s?\b",
@@ -1227,6 +1351,16 @@ REWRITES: tuple[Rewrite, ...] = (
         r"as far from \1 as \2 \3 from ",
         "put it the same distance from the plate as the domino is from the tray",
     ),
+    # "the same distance from the duck as the lower domino is": as far from the duck
+    _rule(
+        r"\b(?:(?:at|by|with) )?(?:the )?same (?:distance|gap) (?:away )?(?:from|to) "
+        + NP
+        + r" as "
+        + NP
+        + r" (is|are)\b(?! from| to| away)",
+        r"as far from \1 as \2 \3",
+        "put the cylinder the same distance from the duck as the lower domino is",
+    ),
     # "as far from the plate as from the domino", "as close to X as to Y": equidistant
     _rule(
         r"\bas (?:far|close|near) (?:away )?(?:from|to) "
@@ -1442,7 +1576,7 @@ REWRITES: tuple[Rewrite, ...] = (
     # "about 5 cm away from the bowl", "2 inches from the domino": a short measured gap
     # is near (the length itself is skipped: the scene has no scale)
     _rule(
-        r"\b(\d+(?:\.\d+)?|a few|a couple(?: of)?|one|two|three|four|five|a) ?"
+        r"\b(\d+(?:\.\d+)?|a few|a couple(?: of)?|one|two|three|four|five|an|a) ?"
         r"(mm|millimet(?:re|er)s?|cms?|centimet(?:re|er)s?|inch(?:es)?)"
         r" (?:(?:away|off|apart) )?from\b",
         _measured_from,
@@ -1544,6 +1678,8 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     _rule(r"-", " ", "teddy-bear"),
     _rule(r";", " , ", "left of the ring; above the cube"),  # a clause boundary
+    # "... the purple mug? ta", "left of the plate. thanks!": a sentence's end is a boundary
+    _rule(r"[?!]+|\.(?=\s|$)", " , ", "put it besides the mug? ta"),
     _rule(r"\b(colou?red|tinted|hued)\b", " ", "the rose coloured bowl"),
     _rule(r"(\w)'s\b", r"\1 is", "the mug's left"),
 )

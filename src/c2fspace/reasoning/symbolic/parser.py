@@ -76,6 +76,20 @@ from c2fspace.reasoning.symbolic.references import ReferenceParser
 
 __all__ = ["parse_instruction", "noun_table"]
 
+#: words that say where, so a span holding one is never a remark (:meth:`_Parser._remark`)
+_PLACE_WORDS = frozenset(
+    "left right above below top bottom upper lower near far close closer next beside between"
+    " inside outside behind front under over north south east west middle centre center corner"
+    " edge side along past beyond around away toward towards up down in into on onto".split()
+)
+#: a modal verb is no noun unless a determiner or an adjective leads it ("the red can")
+_MODALS = frozenset({"can"})
+_NOUN_LEADS = frozenset(
+    "the a an this that each every any some red green blue yellow orange purple pink cyan"
+    " brown black white gray grey metal tin soda small big large little".split()
+)
+#: the most words a remark may have
+_REMARK_MAX = 8
 #: a negated relation's meaning ("not near X": far from X); a negated direction is no place
 NEGATED = {"near": "far", "far": "near", "inside": "outside", "outside": "inside"}
 
@@ -241,7 +255,36 @@ def parse_instruction(instruction: str, extra_nouns: Iterable[str] = ()) -> Quer
     tokens = tokenize(instruction)
     if not tokens:
         raise ParseError(f"no words in the instruction {instruction!r}")
-    return _Parser(tokens, noun_table(extra_nouns), instruction).parse()
+    nouns = noun_table(extra_nouns)
+    try:
+        return _Parser(tokens, nouns, instruction).parse()
+    except ParseError:
+        terse = _terse_command(tokens, nouns, instruction)
+        if terse is None:
+            raise
+        return terse
+
+
+def _terse_command(
+    tokens: list[str], nouns: dict[tuple[str, ...], object], instruction: str
+) -> Query | None:
+    """ "mug, left of upper bear", "ball left of plate": an object, then where it goes, with
+    no verb (as people type commands), read as "put the mug left of the upper bear"; None
+    when the words do not start with an object or the command does not parse either."""
+    if tokens[0] in VERBS:
+        return None
+    probe = _Parser(tokens, nouns, instruction)
+    try:
+        ref = probe.reference(required=False)
+    except ParseError:
+        return None
+    if ref is None or ref.noun == TABLE.noun or probe.end():
+        return None
+    rest = tokens[probe.i + (probe.peek() == ",") :]
+    try:
+        return _Parser(["put", *tokens[: probe.i], *rest], nouns, instruction).parse()
+    except ParseError:
+        return None
 
 
 #: "on the side away from X" after a place beside one object: that object's far side
@@ -310,6 +353,11 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                 mark = self.i
                 while self.take(CORRECTIONS) is not None or self.take(CONJ) is not None:
                     pass  # "- actually, on second thought, ..."
+                end = self._remark_end(self.i) if self.i > mark else None
+                if end is not None:  # "..., no rush", "..., sorry to bother you": a remark
+                    self.skipped.append(" ".join(self.t[mark:end]))
+                    self.i = end
+                    continue
                 self.taken_back = clauses[-1].anchors[0] if clauses[-1].anchors else None
                 said = " ".join(self.t[mark : self.i])
                 taken = "; ".join(c.text for c in clauses)
@@ -344,12 +392,19 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     pending_from = self.measured_from
                 continue
             self.clauses = clauses
+            if self.t[self.i - 1] == "," and self._description(clauses, None, anchors_only=True):
+                continue  # "..., the ball is on the right": where an anchor is, not a place
             clause = self.clause(target)
             if clause is not None and clauses and clause.text.startswith(clauses[-1].text + ", "):
                 clauses[-1] = clause  # "..., just past B": the same "along" clause restated
                 continue
             if clause is None:
-                if self._skip() or self.take(FILLERS) or self._description(clauses, target):
+                if (
+                    self._remark(clauses)
+                    or self._skip()
+                    or self.take(FILLERS)
+                    or self._description(clauses, target)
+                ):
                     continue
                 if self.peek() in VERBS and (
                     not clauses or target is None or self.peek(1) in ("it", "them")
@@ -432,7 +487,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             clauses = [c for c, k in zip(clauses, keep, strict=True) if k]
             conj_before = [b for b, k in zip(conj_before, keep, strict=True) if k]
             notes.append("near X and outside X read as the ring just outside X")
-        destination: tuple[Reference | None, list[Clause]] | None = None
+        destination: tuple[Reference | None, list[Clause], list[bool]] | None = None
         if clauses and target is not None and target.selectors:
             # "position the duck at the bottom right, close to the plate": the position
             # may say where it goes (the grounding decides, see Query.destination)
@@ -452,7 +507,11 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     selectors=target.selectors[:-1],
                     text=target.text[: -len(phrase)].rstrip(),
                 )
-                destination = (plain, [Clause(side, (TABLE,), None, phrase), *clauses])
+                destination = (
+                    plain,
+                    [Clause(side, (TABLE,), None, phrase), *clauses],
+                    [True, *conj_before],
+                )
         # "move the mug in the tray to the left of the plate": a clause right after the
         # target and followed, without "and", by another clause qualifies the target.
         if (
@@ -467,7 +526,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             if clauses[0].relation != "inside":
                 # "put the duck close to the plate in the corner": it may say where it
                 # goes ("the mug in the tray" names where the mug is: kept a qualifier)
-                destination = (target, list(clauses))
+                destination = (target, list(clauses), list(conj_before))
             target = Reference(
                 target.noun,
                 target.color,
@@ -488,14 +547,19 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
             notes.append("ignored: " + "; ".join(self.skipped))
         other = None
         if destination is not None:
-            plain_target, plain_clauses = destination
+            plain_target, plain_clauses, plain_conj = destination
             if negated:
                 plain_clauses = [self._negated(c, plain_target) for c in plain_clauses]
+            plain_notes = [*notes, "read every relation as where the object goes"]
             other = Query(
                 tuple(plain_clauses),
                 plain_target,
                 self.text,
-                (*notes, "read every relation as where the object goes"),
+                tuple(plain_notes),
+                # "put the duck below the block left of the can": which block, too
+                narrowed=_narrowed_reading(
+                    plain_clauses, plain_conj, plain_target, self.text, plain_notes
+                ),
             )
         narrowed = _narrowed_reading(clauses, conj_before, target, self.text, notes)
         return Query(
@@ -588,11 +652,14 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         del self.skipped[n_skipped:]
         return False
 
-    def _description(self, clauses: list[Clause], target: Reference | None) -> bool:
+    def _description(
+        self, clauses: list[Clause], target: Reference | None, anchors_only: bool = False
+    ) -> bool:
         """ "put the plate below the football. the ball is on the right.": a sentence
         after a place that says where an object already named is ("the X is ..." up to
-        the next comma or full stop), skipped; False with the position unchanged."""
-        if not clauses:
+        the next comma or full stop), skipped; False with the position unchanged. With
+        ``anchors_only`` the object must be one a clause names, not the one moved."""
+        if not clauses or (self.i > 0 and self.t[self.i - 1] != "," and anchors_only):
             return False
         save = self.i
         try:
@@ -619,6 +686,43 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
         self.skipped.append(" ".join(self.t[save:end]))
         self.i = end
         return True
+
+    def _remark(self, clauses: list[Clause]) -> bool:
+        """ "..., so I can reach it", "... mug? ta", "..., no rush", "er, ...": a remark
+        between commas (or after the last clause, to the end) that names no place and no
+        object, skipped; False with the position unchanged.
+
+        A remark starts after a comma (or at the start, then it must end with one) and
+        holds no relation phrase, no direction word (:data:`_PLACE_WORDS`), no number and
+        no noun the parser knows (the lexicon's and the scene's labels), so an instruction
+        whose words are unknown still fails with what was understood ("left of the mug
+        zorp", "... and wobble it")."""
+        if self.i > 0 and self.t[self.i - 1] != ",":
+            return False
+        end = self._remark_end(self.i)
+        if end is None or (not clauses and end == len(self.t)):
+            return False
+        self.skipped.append(" ".join(self.t[self.i : end]))
+        self.i = end
+        return True
+
+    def _remark_end(self, i: int) -> int | None:
+        """Where a remark starting at ``i`` ends (the next comma or the end), or None when
+        the words up to there name a place or an object (see :meth:`_remark`)."""
+        end = i
+        while end < len(self.t) and self.t[end] != ",":
+            end += 1
+        if end == i or end - i > _REMARK_MAX:
+            return None
+        for j in range(i, end):
+            tok = self.t[j]
+            if tok in _PLACE_WORDS or tok[0].isdigit() or tok.startswith("#"):
+                return None
+            if tok in _MODALS and (j == i or self.t[j - 1] not in _NOUN_LEADS):
+                continue  # "so I can reach it", "so the arm can": the verb, not a can
+            if match_phrase(self.t, j, RELATION_PHRASES) or self._noun_at(j) is not None:
+                return None
+        return end
 
     def _skip(self) -> bool:
         """Skip words that say nothing about the place ("would it fit", "as seen from

@@ -632,9 +632,14 @@ class ReferenceParser(Cursor):
             k += 1
         if k == j:
             return None
-        known = self._noun_at(k) if k < len(self.t) else None
-        if known is not None:  # "the glossy mug": an unknown adjective, then a known noun
-            return self.t[i:k], known
+        m = k
+        while m < len(self.t) and self._modifier_len(m):
+            m += self._modifier_len(m)
+        known = self._noun_at(m) if m < len(self.t) else None
+        if known is not None:
+            # "the glossy mug": an unknown adjective, then a known noun; "the ash grey
+            # disk": an unknown shade word before a colour and the noun
+            return self.t[i:m], known
         words = self.t[j:k]
         last = singular(words[-1])
         noun = " ".join([*words[:-1], last])

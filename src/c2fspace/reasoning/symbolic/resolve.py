@@ -247,6 +247,8 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
     levels: dict[float, list[SceneObject]] = {}
     for obj in scene.objects:
         lv = same_noun(obj.label, ref.noun)
+        if lv is None and ref.word in CONTAINER_WORDS and obj.is_container:
+            lv = RELATED  # "the bin" when the scene's containers are bowls
         if lv is not None and lv >= BROADER and _kind_contradicts(ref, obj):
             continue
         if lv is not None:
@@ -333,6 +335,9 @@ def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) 
         tagged = [o for o in cands if _has_attributes(o, attributes)]
         if tagged:
             cands = tagged
+        elif not ref.plural:
+            # "the pale bowl", "the dark block": the one whose pixels are lightest (darkest)
+            cands = _by_lightness(attributes, cands, scene) or cands
     candidates = tuple(cands)
     chosen = list(cands)
     for q in ref.qualifiers:
@@ -353,6 +358,35 @@ def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) 
                 ref, scene, f"only {len(candidates)} {ref.noun}(s), cannot pick that one"
             )
     return Resolved(ref, tuple(chosen), candidates)
+
+
+#: attribute words that say how light an object looks: +1 the lightest, -1 the darkest
+LIGHTNESS_WORDS = {"pale": 1, "light": 1, "bright": 1, "dark": -1, "deep": -1}
+#: the lightest (darkest) object must be this much lighter (darker) than the next, CIELAB L*
+LIGHTNESS_GAP = 15.0
+
+
+def _by_lightness(
+    words: tuple[str, ...], cands: list[SceneObject], scene: Scene
+) -> list[SceneObject] | None:
+    """The one candidate a lightness word picks by its pixels' median CIELAB lightness
+    ("the pale bowl": the white one, not the pink one), or None when no word says
+    lightness, there is one candidate, or no candidate stands out by
+    :data:`LIGHTNESS_GAP`."""
+    from c2fspace.reasoning.symbolic.colours import rgb_to_lab
+
+    sign = next((LIGHTNESS_WORDS[w] for w in words if w in LIGHTNESS_WORDS), None)
+    if sign is None or len(cands) < 2 or scene.image is None:
+        return None
+    image = np.asarray(scene.image)[..., :3]
+    levels = [
+        float(np.median(rgb_to_lab(image[o.mask].astype(np.float64))[:, 0])) if o.area else 0.0
+        for o in cands
+    ]
+    order = sorted(range(len(cands)), key=lambda k: -sign * levels[k])
+    if abs(levels[order[0]] - levels[order[1]]) < LIGHTNESS_GAP:
+        return None
+    return [cands[order[0]]]
 
 
 def _by_id(ref: Reference, scene: Scene, depth: int) -> Resolved:

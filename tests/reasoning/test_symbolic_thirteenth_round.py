@@ -1,0 +1,173 @@
+"""Issue 12, stop 31: the misses of batches N and O (data/fresh_sentences_n.txt, 50 / 70
+when first run, and data/fresh_sentences_o.txt, 48 / 70, both written by authors who had
+not read the parser): remarks after a comma ("so I can reach it", "no rush", "ta"),
+hesitations and words said twice ("er, ...", "uh ... the the mug"), a sentence's end as a
+clause boundary, terse commands with no verb ("mug, left of upper bear", "cyl: above
+lego"), a learner's wording ("at left side from", "near from", "more down from"), shade
+words before a colour ("ash-grey"), a container word for a bowl, lightness words read
+from the pixels ("the pale bowl"), "with A below it and B above it", and a qualifier
+after the first clause's anchor when the object to move is one of a kind.
+
+The cases are variants of the batches' lines (other objects, other wording), so the
+batches keep measuring."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from heldout import program  # noqa: E402
+
+from c2fspace.core.errors import C2FSpaceError, ParseError  # noqa: E402
+from c2fspace.reasoning.symbolic.lexicon import tokenize  # noqa: E402
+from c2fspace.reasoning.symbolic.parser import parse_instruction  # noqa: E402
+
+# Scenes (tests/reasoning/data): 0000 tray 1, red cylinder 2, blue 3 and green 4 (in the
+# tray), plate 5, ball 6, domino 7, jenga block 8; 0005 bowl 1, bears 2 (upper) and 3,
+# block 4, domino 5, mug 6; 0010 tray 1, blue block 2, red block 3 (in the tray), dominoes
+# 4 (lower) and 5, red cylinder 6, lego 7, duck 8, mug 9; 7000 tray 1, lego bricks 2 and 3, block 4,
+# domino 5, cylinder 6, jenga block 7, ball 8, duck 9, plate 10; p001 brown bowl 1, orange
+# container 2, teal block 3, blue cube 4, purple ring 5, green cylinder 6, gray disk 7,
+# yellow ring 8, red block 9; p002 red 1, green 2, blue cube 3, yellow 4 blocks, pink bowl 5,
+# white bowl 6, cyan cylinder 7, brown ring 8.
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("0000", "put the ball left of the plate, so the arm can reach it", {"left:5"}),
+        ("0000", "put the ball left of the plate, no hurry", {"left:5"}),
+        ("0000", "put the ball next to the domino? cheers mate", {"near:7"}),
+        ("0000", "put the domino above the plate. not sure it fits", {"above:5"}),
+        ("0000", "erm, could you put the ball below the tray", {"below:1"}),
+        ("0000", "umm put the ball uh next to the the plate", {"near:5"}),
+        ("0000", "ok so put it to the to the left of the domino", {"left:7"}),
+        ("0000", "put it comma right of the plate period", {"right:5"}),
+        ("0000", "I'd really like the ball kinda close to the plate", {"near:5"}),
+        ("0000", "I think the ball would look better left of the domino", {"left:7"}),
+    ],
+)
+def test_remarks_hesitations_and_repeats_are_skipped(
+    scene_id: str, text: str, want: set[str]
+) -> None:
+    assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "put it left of the mug zorp",  # an unknown word right after the place
+        "put the spoon to the left of the mug and wobble it",
+        "thanks, that's all for now",
+        "what colour is the duck?",
+    ],
+)
+def test_words_that_are_no_remark_still_fail(text: str) -> None:
+    with pytest.raises(ParseError):
+        parse_instruction(text)
+
+
+def test_a_remark_is_kept_in_the_notes() -> None:
+    q = parse_instruction("put it left of the plate, so I can reach it")
+    assert any("so i can reach it" in n for n in q.notes)
+
+
+def test_the_end_of_a_sentence_is_a_boundary_but_no_token_at_the_end() -> None:
+    assert tokenize("left of the mug? ta") == ["left", "of", "the", "mug", ",", "ta"]
+    assert tokenize("left of the mug!") == ["left", "of", "the", "mug"]
+    assert tokenize("put it down. thanks") == ["put", "it", "down", ",", "thanks"]
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("0005", "block, right of lower bear", {"right:3"}),
+        ("0005", "block: left of mug", {"left:6"}),
+        ("0010", "duck -> right of blue blk", {"right:2"}),
+        ("0010", "cyl >> below upper dom", {"below:5"}),
+        ("0010", "lego -> E of mug", {"right:9"}),
+        ("0000", "goal: near plate", {"near:5"}),
+    ],
+)
+def test_terse_commands(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("0000", "put the ball at right side from the plate", {"right:5"}),
+        ("0000", "put the ball close from the domino", {"near:7"}),
+        ("0000", "i want that you put it more up from the plate", {"above:5"}),
+        ("0000", "put it in middle of plate and domino", {"between:5,7"}),
+        ("0000", "put it nearer to the back edge than the plate", {"above:5"}),
+        ("0000", "move the ball towards the robot from the domino", {"below:7"}),
+        ("0000", "put it away from me, just past the plate", {"above:5"}),
+        ("0005", "put the block two finger widths from the mug", {"near:6"}),
+        ("0005", "put the block an inch from the mug", {"near:6"}),
+        ("0005", "get the block as far as you possibly can from the mug", {"far:6"}),
+        ("0000", "put it in the opposite corner from the plate", {"far:5"}),
+        (
+            "0000",
+            "put the domino in the right back corner of the table",
+            {"inside:T.right", "inside:T.above"},
+        ),
+        ("0000", "put it in the free top right corner", {"inside:T.right", "inside:T.above"}),
+        ("0000", "put it on the emptier half of the table", {"far:*"}),
+        ("0010", "put the duck the same distance from the mug as the lego is", {"near:9@1(7,9)"}),
+    ],
+)
+def test_learner_wording_lengths_and_table_parts(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("p001", "put it above the ash-grey disk", {"above:7"}),
+        ("p001", "put it left of the pewter grey coin", {"left:7"}),
+        ("p002", "put it right of the salmon bin", {"right:5"}),
+        ("p002", "put it below the pale bowl", {"below:6"}),
+        ("p002", "put it above the dark bowl", {"above:5"}),
+        ("p001", "put it left of the crimson diamond", {"left:9"}),
+        ("7000", "put it left of the bath toy", {"left:9"}),
+    ],
+)
+def test_shades_containers_lightness_and_kinds(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
+
+
+def test_a_cup_is_not_a_bowl_or_a_cylinder() -> None:
+    # 0004 has a bowl and no mug; 0000 a blue cylinder and no cup: both authors of the
+    # batches read these as absent objects (the scene has no cup), and so does the resolver
+    with pytest.raises(C2FSpaceError):
+        program("put it in front of the coffee mug", "0004")
+    with pytest.raises(C2FSpaceError):
+        program("put it left of the blue cup", "0000")
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        (
+            "p001",
+            "put it left of the purple ring, with the red block below it and the brown bowl above it",
+            {"left:5", "above:9", "below:1"},
+        ),
+        (
+            "p001",
+            "put it between the rings, with it also below the brown bowl",
+            {"between:5+8", "below:1"},
+        ),
+        # two blocks in 0010, one of them left of the red cylinder: that one
+        ("0010", "put the duck above the block left of the red cylinder", {"above:2"}),
+        # ... and "the ball is on the right" after the place says where the ball is
+        ("7000", "put the plate below the duck, the duck is on the left", {"below:9"}),
+    ],
+)
+def test_inverse_chains_and_qualified_anchors(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
