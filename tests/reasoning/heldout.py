@@ -21,6 +21,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-m [--show]  # ... and fresh_sentences_m.txt
     python tests/reasoning/heldout.py --fresh-n [--show]  # ... and fresh_sentences_n.txt
     python tests/reasoning/heldout.py --fresh-o [--show]  # ... and fresh_sentences_o.txt
+    python tests/reasoning/heldout.py --fresh-p [--show]  # ... and fresh_sentences_p.txt
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ FRESH_L = Path(__file__).parent / "data" / "fresh_sentences_l.txt"
 FRESH_M = Path(__file__).parent / "data" / "fresh_sentences_m.txt"
 FRESH_N = Path(__file__).parent / "data" / "fresh_sentences_n.txt"
 FRESH_O = Path(__file__).parent / "data" / "fresh_sentences_o.txt"
+FRESH_P = Path(__file__).parent / "data" / "fresh_sentences_p.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -111,6 +113,9 @@ def canonical(expected: str) -> frozenset[str] | None:
             a, b = sorted(pair.rstrip(")").split(","))
             dist = f"{float(f):g}({a},{b})"
         out.update(_per_anchor(f"{rel}:{anchors}" + (f"@{dist}" if dist else "")))
+    # "next to the plate but not on it" written "near:10 ; outside:10": outside X is the
+    # ring just outside X already (docs/symbolic.md), one clause
+    out -= {f"near:{c.partition(':')[2]}" for c in out if c.startswith("outside:")}
     return frozenset(out)
 
 
@@ -190,6 +195,7 @@ def main(argv: list[str]) -> int:
         "--fresh-m": FRESH_M,
         "--fresh-n": FRESH_N,
         "--fresh-o": FRESH_O,
+        "--fresh-p": FRESH_P,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
