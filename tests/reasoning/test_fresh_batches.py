@@ -34,6 +34,7 @@ BATCHES: dict[str, tuple[int, frozenset[int]]] = {
     "fresh_sentences_m.txt": (61, frozenset({30})),
     "fresh_sentences_n.txt": (70, frozenset()),
     "fresh_sentences_o.txt": (70, frozenset()),
+    "fresh_sentences_p.txt": (70, frozenset({1, 3, 4, 7, 9, 21, 36, 51, 52})),
 }
 
 

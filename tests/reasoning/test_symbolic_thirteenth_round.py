@@ -1,12 +1,17 @@
-"""Issue 12, stop 31: the misses of batches N and O (data/fresh_sentences_n.txt, 50 / 70
-when first run, and data/fresh_sentences_o.txt, 48 / 70, both written by authors who had
-not read the parser): remarks after a comma ("so I can reach it", "no rush", "ta"),
+"""Issue 12, stop 31: the misses of batches N, O and P (data/fresh_sentences_n.txt, 50 / 70
+when first run, data/fresh_sentences_o.txt, 48 / 70, and data/fresh_sentences_p.txt,
+38 / 70, all written by authors who had not read the parser): remarks after a comma ("so I can reach it", "no rush", "ta"),
 hesitations and words said twice ("er, ...", "uh ... the the mug"), a sentence's end as a
 clause boundary, terse commands with no verb ("mug, left of upper bear", "cyl: above
 lego"), a learner's wording ("at left side from", "near from", "more down from"), shade
 words before a colour ("ash-grey"), a container word for a bowl, lightness words read
 from the pixels ("the pale bowl"), "with A below it and B above it", and a qualifier
-after the first clause's anchor when the object to move is one of a kind.
+after the first clause's anchor when the object to move is one of a kind; from P, an
+object said by its use or its parts ("the container you drink from", "the thing with a
+beak"), "whatever is closest to X", a pick by rank of distance ("the ball that's second
+nearest the duck"), "the object in the tray nearest the duck" (the pick is the object's
+when there is one tray), "the block between the green one and the yellow one", elderly
+politeness and held letters ("pleeease"), and jargon ("proximal to", "distal to").
 
 The cases are variants of the batches' lines (other objects, other wording), so the
 batches keep measuring."""
@@ -170,4 +175,33 @@ def test_a_cup_is_not_a_bowl_or_a_cylinder() -> None:
     ],
 )
 def test_inverse_chains_and_qualified_anchors(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("0010", "put it left of the thing you drink out of", {"left:9"}),
+        ("7000", "put it above the one you eat from", {"above:10"}),
+        ("7001", "put it below the toy with a beak", {"below:6"}),
+        ("0010", "put the duck right of whatever is nearest to the mug", {"right:7"}),
+        ("7001", "put it left of the ball that is third nearest the duck", {"left:4"}),
+        ("7000", "put it next to the object in the tray closest to the plate", {"near:8"}),
+        ("0000", "put it left of the cylinder in the tray nearest the plate", {"left:4"}),
+        # p002's blocks lie in a row: red 1, green 2, the blue cube 3, yellow 4
+        ("p002", "put it below the thing between the green block and the yellow one", {"below:3"}),
+        ("p002", "put it below the block between the red one and the cube", {"below:2"}),
+        # 0005: the upper bear lies on the way from the bowl to the mug
+        ("0005", "put it next to the thing that's between the bowl and the mug", {"near:2"}),
+        ("0000", "would you be so good as to put it a wee bit left of the plate", {"left:5"}),
+        ("0000", "put it by the domino pleeease", {"near:7"}),
+        ("0000", "place the sample proximal to the plate", {"near:5"}),
+        ("0000", "place it distal to the tray", {"far:1"}),
+        ("0000", "put it anywhere, as long as it's outside the tray", {"outside:1"}),
+        ("0000", "put it somewhere that isn't near the plate", {"far:5"}),
+        ("0000", "put it above the plate instead of below it", {"above:5"}),
+        ("0004", "put it in the big red pail", {"inside:1"}),
+    ],
+)
+def test_uses_parts_ranks_and_picks_between(scene_id: str, text: str, want: set[str]) -> None:
     assert program(text, scene_id) == want

@@ -88,7 +88,8 @@ def _tokens(text: str) -> tuple[str, ...]:
     the same labels and table words are tokenised again for every reference and scene."""
     from c2fspace.reasoning.symbolic.paraphrases import rewrite
 
-    t = rewrite(_fold(text).lower())
+    # "pleeease", "sooo close": a letter held is the letter (no English word has three)
+    t = rewrite(re.sub(r"([a-z])\1{2,}", r"\1", _fold(text).lower()))
     # "#5": an object id as the scene's listings write it (a token of its own)
     tokens = re.findall(r"#\d+|\d+(?:\.\d+)?|[a-z]+|,", t)
     while tokens and tokens[-1] == ",":  # "left of the mug!": the end says nothing

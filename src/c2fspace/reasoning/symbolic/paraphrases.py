@@ -341,6 +341,86 @@ REWRITES: tuple[Rewrite, ...] = (
         " , and ",
         "between the rings, with it also below the bowl",
     ),
+    # "the container you drink from", "the thing you eat off", "the one with a beak": an
+    # object said by what it is for or what it has
+    _rule(
+        r"\b(?:the|a) (?:thing|container|object|one|item|vessel)(?: that| which)? (?:you |we |people"
+        r" )?(?:drink|sip) (?:from|out of)\b",
+        "the cup",
+        "put it behind the container you drink from",
+    ),
+    _rule(
+        r"\b(?:the|a) (?:thing|object|one|item|dish)(?: that| which)? (?:you |we |people )?eat"
+        r" (?:off|from|on|out of)(?: of)?\b",
+        "the plate",
+        "put it near the thing you eat off",
+    ),
+    _rule(
+        r"\b(?:the|a) (?:thing|object|one|item|toy|animal)(?: that| which)? (?:with|has|having) (?:a"
+        r" )?(beak|bill|feathers|dots|spots|pips|handle|studs|stripes)\b",
+        lambda m: {
+            "beak": "the duck",
+            "bill": "the duck",
+            "feathers": "the duck",
+            "dots": "the domino",
+            "spots": "the domino",
+            "pips": "the domino",
+            "handle": "the mug",
+            "studs": "the lego brick",
+            "stripes": "the striped object",
+        }[m.group(1)],  # fmt: skip
+        "put it right of the thing with a beak",
+    ),
+    # "whatever's sitting closest to the mug", "whichever thing is nearest the bowl": the
+    # object nearest it
+    _rule(
+        r"\b(?:whatever|whichever (?:thing|object|item|one))(?: is|'s)?(?: sitting| lying| standing|"
+        r" placed)? (closest|nearest)(?: to)?\b",
+        r"the object \1 to",
+        "put it left of whatever's sitting closest to the mug",
+    ),
+    # "the tray item", "the bowl objects": the ones in it
+    _rule(
+        r"\bthe (tray|bowl|box|crate|basket|plate) (item|object|thing|one|piece)(s?)\b",
+        r"the \2\3 in the \1",
+        "put it next to the tray item that's closest to the duck",
+    ),
+    # "the ball that's second nearest the duck", "the second-closest of the four blocks to
+    # the bowl": that rank by distance
+    _rule(
+        r"\bthe ([a-z]+) (?:that|which)(?: is|'s) (second|third|fourth|2nd|3rd|4th) (nearest|closest|"
+        r"farthest|furthest)(?: to)? ",
+        r"the \2 \3 \1 to ",
+        "the ball that's second nearest the duck",
+    ),
+    _rule(
+        r"\bthe (second|third|fourth|2nd|3rd|4th)[- ](nearest|closest|farthest|furthest) of the "
+        r"(?:two |three |four |five |six )?([a-z]+?)(?:es|s)? (?:to|from) ",
+        r"the \1 \2 \3 to ",
+        "below the second-closest of the four blocks to the white bowl",
+    ),
+    # "somewhere that isn't close to any of the balls": away from them
+    _rule(
+        r"\b(?:somewhere|anywhere|a spot|a place)(?: that| which)? (?:is not|isn'?t|is n't|'s not)"
+        r" (?:close to|near|next to|beside|by|near to)\b",
+        "far from",
+        "put it somewhere that isn't close to any of the balls",
+    ),
+    # "below the blue cube instead of above it": the place said first
+    _rule(
+        r",? (?:instead of|rather than|and not|not) (?:(?:to|on) the )?(?:above|below|under|over|"
+        r"left|right|behind|in front)(?: of)? (?:it|them)\b",
+        "",
+        "put it below the blue cube instead of above it",
+    ),
+    # "would you be so good as to", "I'd be ever so grateful if you'd": a polite frame
+    _rule(
+        r"\b(?:would you be so good as to|be so good as to|would you be good enough to|be a dear and|"
+        r"(?:i'?d|i would|we'?d|we would) be (?:ever so |so |very |most |really )?(?:grateful|"
+        r"thankful|obliged) if you(?:'?d| would| could| can)?)(?=\s)",
+        "please",
+        "i'd be ever so grateful if you'd set it beneath the domino",
+    ),
     # "kinda close to the box", "sorta left of it": a hedge on the relation
     _rule(
         r"\b(?:kinda|sorta|kind of|sort of)\b(?! (?:the|a|an|this|that)\b)",

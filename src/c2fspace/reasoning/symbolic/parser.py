@@ -124,14 +124,15 @@ def _narrowed_reading(
     says which block (see :attr:`Query.narrowed`); None when no clause is so placed."""
     for i in range(1, len(clauses)):
         prev, c = clauses[i - 1], clauses[i]
+        pair = c.relation == "between" and len(c.anchors) == 2
         if (
             i < len(conj_before)
             and not conj_before[i]
-            and c.relation in _NARROWING
+            and (c.relation in _NARROWING or pair)
             and c.distance is None
             and not c.part
-            and len(c.anchors) == 1
-            and c.anchors[0].noun != "table"
+            and (len(c.anchors) == 1 or pair)
+            and all(a.noun != "table" for a in c.anchors)
             and prev.relation not in ("between", "along")
             and prev.distance is None
             and len(prev.anchors) == 1
@@ -140,9 +141,10 @@ def _narrowed_reading(
             and c.text not in prev.text
         ):
             plain = prev.anchors[0]
+            second = c.anchors[1] if pair else None  # "the block between A and B"
             qualified = replace(
                 plain,
-                qualifiers=plain.qualifiers + (Qualifier(c.relation, c.anchors[0]),),
+                qualifiers=plain.qualifiers + (Qualifier(c.relation, c.anchors[0], second),),
                 text=f"{plain.text} {c.text}",
             )
             kept = [*clauses[: i - 1], replace(prev, anchors=(qualified,)), *clauses[i + 1 :]]

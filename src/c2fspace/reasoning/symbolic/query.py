@@ -68,19 +68,26 @@ QUALIFIER_ONLY = ("contains",)
 @dataclass(frozen=True)
 class Qualifier:
     """A relative qualifier of a reference: "the mug *inside the tray*", "the bowl *with
-    the ball in it*" (``contains``)."""
+    the ball in it*" (``contains``), "the block *between the green one and the yellow
+    one*" (``between``: ``anchor`` and ``second``)."""
 
     relation: str
     anchor: Reference
+    second: Reference | None = None
 
     def __post_init__(self) -> None:
-        if self.relation in QUALIFIER_ONLY:
+        if (self.relation == "between") != (self.second is not None):
+            raise ParseError("a 'between' qualifier needs exactly two objects (anchor, second)")
+        if self.relation in QUALIFIER_ONLY or self.relation == "between":
             return
-        if self.relation not in RELATIONS or self.relation in ("between", "along"):
+        if self.relation not in RELATIONS or self.relation == "along":
             raise ParseError(f"a reference cannot be qualified by {self.relation!r}")
 
     def to_dict(self) -> dict[str, Any]:
-        return {"relation": self.relation, "anchor": self.anchor.to_dict()}
+        d = {"relation": self.relation, "anchor": self.anchor.to_dict()}
+        if self.second is not None:
+            d["second"] = self.second.to_dict()
+        return d
 
 
 @dataclass(frozen=True)

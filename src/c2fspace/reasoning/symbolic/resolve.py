@@ -265,13 +265,14 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
                 break
             if lv > min(levels) and _tier(lv) == _tier(min(levels)):
                 cands = cands + levels[lv]
+    loose: list[SceneObject] | None = None
     if not (ref.plural or ref.selectors or ref.color) and ref.word and min(levels) == 0:
         # "the cube" when the scene labels one object "cube" and others "block": that one
         # ("the third cube from the right", "the blue block" still count them all)
         word = _spelled(ref.word)
         exact = [o for o in cands if o.label and _spelled(" ".join(tokenize(o.label))) == word]
         if exact:
-            cands = exact
+            loose, cands = cands, exact
     if ref.color is not None:
         # a colour chooses among the objects the noun names (its label, a synonym, a
         # broader label: "the grey container" is the grey bowl, not the white container),
@@ -304,6 +305,10 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
     # hold for those named more loosely ("the box with the cube in it" is the tray when
     # the scene has blocks), but not for a stand-in when the noun's own kind is there
     groups = [cands]
+    if ref.qualifiers and loose is not None:
+        # ... and one that holds for none of the exact label's holds for its synonyms
+        # ("the block between the green one and the yellow one" is the blue cube)
+        groups.append(loose)
     if ref.color is None and ref.qualifiers:
         own = any(_tier(lv) <= 1 for lv in levels)
         groups += [
@@ -340,11 +345,15 @@ def _select(ref: Reference, cands: list[SceneObject], scene: Scene, depth: int) 
             cands = _by_lightness(attributes, cands, scene) or cands
     candidates = tuple(cands)
     chosen = list(cands)
+    hoisted: list[Selector] = []
     for q in ref.qualifiers:
+        q, sel = _hoisted(q, scene, depth)
+        if sel is not None:
+            hoisted.append(sel)
         chosen = _apply_qualifier(q, chosen, scene, depth)
         if not chosen:
             raise _not_found(ref, scene, f"no {ref.noun} {q.relation} {q.anchor.text}")
-    selectors = list(ref.selectors)
+    selectors = list(ref.selectors) + hoisted
     while selectors:
         s = selectors.pop(0)
         corner = _corner(s, selectors[0]) if selectors and not ref.plural else None
@@ -387,6 +396,22 @@ def _by_lightness(
     if abs(levels[order[0]] - levels[order[1]]) < LIGHTNESS_GAP:
         return None
     return [cands[order[0]]]
+
+
+def _hoisted(q: Qualifier, scene: Scene, depth: int) -> tuple[Qualifier, Selector | None]:
+    """ "the object in the tray nearest the duck": when the qualifier's object is one of
+    a kind without its last "nearest X" / "farthest from X" (one tray), that pick is the
+    outer reference's (the object nearest the duck, among those in the tray). Returns the
+    qualifier without the pick and the pick, or ``(q, None)``."""
+    sels = q.anchor.selectors
+    if not sels or sels[-1].key not in ("closest", "farthest") or q.anchor.plural:
+        return q, None
+    plain = replace(q.anchor, selectors=sels[:-1])
+    try:
+        one = len(resolve_reference(plain, scene, depth + 1).objects) == 1
+    except ObjectNotFoundError:
+        return q, None
+    return (replace(q, anchor=plain), sels[-1]) if one else (q, None)
 
 
 def _by_id(ref: Reference, scene: Scene, depth: int) -> Resolved:
@@ -454,6 +479,8 @@ def _apply_qualifier(
     anchor = resolve_reference(q.anchor, scene, depth + 1)
     if anchor.table:
         return objs
+    if q.second is not None:
+        return _between_qualifier(objs, anchor, resolve_reference(q.second, scene, depth + 1))
     others = [o for o in objs if all(o is not a for a in anchor.objects)]
     if not others:
         return []
@@ -476,6 +503,43 @@ def _apply_qualifier(
         ks = np.sort(scores[kept])
         if ks[-1] >= STRAIGHT_SCORE and ks[-2] < ASKEW_SCORE:
             return [keep[int(np.argmax(scores[kept]))]]
+    return keep
+
+
+#: "the block between A and B": its centre projects onto the segment from A's centre to
+#: B's within this share of each end, and lies off it by at most this share of its length
+BETWEEN_ENDS, BETWEEN_WIDTH = 0.15, 0.35
+
+
+def _between_qualifier(
+    objs: list[SceneObject], first: Resolved, second: Resolved
+) -> list[SceneObject]:
+    """The objects of ``objs`` (other than the two named) whose centres lie between an
+    object of ``first`` and one of ``second`` (see :data:`BETWEEN_ENDS`); of several, the
+    one nearest the segment's middle when it is clearly the nearest (:data:`BESIDE_SHARE`)."""
+    named = [*first.objects, *second.objects]
+    best: dict[int, float] = {}
+    for o in objs:
+        if first.table or second.table or any(o is n for n in named):
+            continue
+        p = np.asarray(o.centroid, dtype=float)
+        for a in first.objects:
+            for b in second.objects:
+                pa, pb = np.asarray(a.centroid, dtype=float), np.asarray(b.centroid, dtype=float)
+                ab = pb - pa
+                length = float(np.hypot(*ab))
+                if a is b or length < 1.0:
+                    continue
+                t = float(np.dot(p - pa, ab)) / length**2
+                off = abs(float(ab[0] * (p - pa)[1] - ab[1] * (p - pa)[0])) / length
+                if BETWEEN_ENDS < t < 1.0 - BETWEEN_ENDS and off <= BETWEEN_WIDTH * length:
+                    mid = float(np.hypot(*(p - (pa + pb) / 2.0)))
+                    best[id(o)] = min(best.get(id(o), np.inf), mid)
+    keep = [o for o in objs if id(o) in best]
+    if len(keep) > 1:
+        ranked = sorted(keep, key=lambda o: best[id(o)])
+        if best[id(ranked[0])] <= BESIDE_SHARE * best[id(ranked[1])]:
+            return [ranked[0]]
     return keep
 
 
