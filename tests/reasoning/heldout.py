@@ -22,6 +22,8 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-n [--show]  # ... and fresh_sentences_n.txt
     python tests/reasoning/heldout.py --fresh-o [--show]  # ... and fresh_sentences_o.txt
     python tests/reasoning/heldout.py --fresh-p [--show]  # ... and fresh_sentences_p.txt
+    python tests/reasoning/heldout.py --fresh-q [--show]  # ... and fresh_sentences_q.txt
+    python tests/reasoning/heldout.py --fresh-r [--show]  # ... and fresh_sentences_r.txt
 """
 
 from __future__ import annotations
@@ -52,6 +54,8 @@ FRESH_M = Path(__file__).parent / "data" / "fresh_sentences_m.txt"
 FRESH_N = Path(__file__).parent / "data" / "fresh_sentences_n.txt"
 FRESH_O = Path(__file__).parent / "data" / "fresh_sentences_o.txt"
 FRESH_P = Path(__file__).parent / "data" / "fresh_sentences_p.txt"
+FRESH_Q = Path(__file__).parent / "data" / "fresh_sentences_q.txt"
+FRESH_R = Path(__file__).parent / "data" / "fresh_sentences_r.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -196,6 +200,8 @@ def main(argv: list[str]) -> int:
         "--fresh-n": FRESH_N,
         "--fresh-o": FRESH_O,
         "--fresh-p": FRESH_P,
+        "--fresh-q": FRESH_Q,
+        "--fresh-r": FRESH_R,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
