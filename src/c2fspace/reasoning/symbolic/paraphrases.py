@@ -257,6 +257,49 @@ def _diagonal_from(m: re.Match[str]) -> str:
     return f"{_V_WORD.get(v, 'below')} and to the {h} of {m.group(1)}"
 
 
+_SIDE_OF_EDGE = {"front": "below", "near": "below", "bottom": "below", "lower": "below",
+                 "back": "above", "far": "above", "top": "above", "upper": "above",
+                 "rear": "above", "left": "to the left of", "right": "to the right of"}  # fmt: skip
+_HEADING = {"left": "to the left of", "right": "to the right of", "up": "above", "down": "below"}
+_BACK = {"left": "to the right of", "right": "to the left of", "up": "below", "down": "above"}
+
+
+def _then_from(m: re.Match[str]) -> str:
+    """ "go to the mug, then shift a little to its left" -> "put it a little to the left of
+    the mug"; "..., then keep going until you reach the front edge of the table" -> "put it
+    below the mug and near the front edge of the table"; "..., then drift slightly down and
+    to the right" -> "put it slightly down and to the right of the domino"."""
+    np, rest = m.group(1), m.group(2).strip()
+    edge = re.match(
+        r"(?:down |up |on |forward )?until you (?:reach|hit|get to|arrive at) the (front|near|bottom|"
+        r"lower|back|far|top|upper|rear|left|right)(?: hand)? (edge|border|end|side)( of the table)?",
+        rest,
+    )
+    if edge:
+        side = _SIDE_OF_EDGE[edge.group(1)]
+        return f"put it {side} {np} and near the {edge.group(1)} {edge.group(2)} of the table"
+    if re.search(r"\bits\b", rest):
+        rest = re.sub(
+            r"\bits (left|right|top|bottom|front|back)(?: hand)?(?: side)?",
+            lambda k: f"the {k.group(1)} of {np}",
+            rest,
+        )
+        return f"put it {rest}"
+    if re.search(r"\b(?:left|right|up|down|above|below|upward|downward)$", rest):
+        return f"put it {rest} of {np}"
+    return m.group(0)
+
+
+def _heading_past(m: re.Match[str]) -> str:
+    """ "starting from the tray, head right and stop before you reach the block" -> "to the
+    right of the tray and to the left of the block" (short of it); "... until you have
+    passed the bear" -> "to the right of the bear"."""
+    start, way, how, end = m.group(1), m.group(2), m.group(3), m.group(4)
+    if how.startswith(("before", "short")):
+        return f"{_HEADING[way]} {start} and {_BACK[way]} {end}"
+    return f"{_HEADING[way]} {end}"  # past the second, so past the first on the way
+
+
 REWRITES: tuple[Rewrite, ...] = (
     _abbreviation_rule(),
     # "have the robot place it ...", "make the arm put the cup ...": the command itself
@@ -341,6 +384,108 @@ REWRITES: tuple[Rewrite, ...] = (
         " , and ",
         "between the rings, with it also below the bowl",
     ),
+    # "Locate some free space to the left of the bowl", "Point to an empty spot in front
+    # of the domino", "Identify a vacant area between A and B": the question a point or
+    # region benchmark asks, a place for something
+    _rule(
+        r"^\s*(?:please |now |can you |could you |kindly )?(?:locate|identify|find|mark|pinpoint|"
+        r"indicate|show(?: me)?|point (?:to|at|out)|highlight|select|choose|detect|predict|give me"
+        r"|output|return|determine|specify|suggest|circle|outline|segment)(?: me)? (?!(?:a |an |the |"
+        r"some )?(?:good |nice |free )?(?:spot|place|space|room|position|location) for )"
+        r"(?:(?:some|a|an|the|any|one)\s)?(?:(?:free|vacant|empty|open|clear|unoccupied|available|"
+        r"blank|bare|uncluttered|unused|suitable|good|possible)\s)*(?:table\s)?(?:space|area|spot|"
+        r"region|location|place|patch|point|position|zone|section|surface|room)"
+        r"(?: of (?:the )?(?:table|tabletop))?(?: on the (?:table|tabletop))?"
+        r"(?: (?:that|which) (?:lies|is|sits))?\b",
+        "put it",
+        "locate some free space to the left of the red bowl",
+    ),
+    # "... and is free of objects", "... where an object could go": what any place is
+    _rule(
+        r",?\s*(?:(?:and |that |which )?(?:is |are )?(?:free of|clear of|empty of) (?:objects|"
+        r"clutter|obstacles|other objects|anything)|where (?:an object|something|an item|it|one|"
+        r"the object|a thing) (?:could|can|might|would|will) (?:go|fit|be placed|be put|be set))"
+        r"\s*(?=$|[,.!?])",
+        "",
+        "find a region behind the tray and is free of objects",
+    ),
+    # "the bowl that is further to the right": the one on the right
+    _rule(
+        r"\b(?:that|which)(?: is|'s) (?:further|farther|more) (?:to the )?(left|right|up|down)\b",
+        lambda m: "on the " + {"up": "top", "down": "bottom"}.get(m.group(1), m.group(1)),
+        "put it right of the bowl that is further to the right",
+    ),
+    # "the ball nearest the left yellow block": the leftmost yellow block
+    _rule(
+        r"\b(nearest|closest|nearest to|closest to|nearer to|closer to) the (left|right|upper|lower|"
+        r"top|bottom) (?!(?:of|side|edge|end|hand|half|part|corner|border|one of|edge)\b)(?=[a-z])",
+        lambda m: (
+            f"{m.group(1)} the "
+            + {
+                "left": "leftmost",
+                "right": "rightmost",
+                "upper": "topmost",
+                "top": "topmost",
+                "lower": "bottommost",
+                "bottom": "bottommost",
+            }[  # fmt: skip
+                m.group(2)
+            ]
+            + " "
+        ),
+        "below the ball nearest the left yellow block",
+    ),
+    # "go to the mug, then shift a little to its left", "go over to the domino, then drift
+    # slightly down and to the right": that side of it
+    _rule(
+        r"\b(?:go|move|head|walk|travel|make your way|get|drive|navigate)(?: over| across| up| down)?"
+        r" (?:to|toward|towards) "
+        + NP
+        + r",? (?:and )?(?:then )?(?:shift|move|go|drift|slide|step|"
+        r"nudge|head|veer|edge|keep going|continue)(?: it)?(?: a bit| a little| slightly)? (.+)$",
+        _then_from,
+        "go to the yellow mug, then shift a little to its left",
+    ),
+    # "starting from the tray, head right and stop before you reach the jenga block": right
+    # of the tray and short of the block
+    _rule(
+        r"\b(?:starting |start |begin |beginning )?(?:from|at) "
+        + NP
+        + r",? (?:and )?(?:head|go|move|"
+        r"travel|walk|keep moving|keep going|continue)(?: to the)? (left|right|up|down)(?:wards?)?"
+        r" (?:and )?(?:stop |keep going |go )?(before you reach|before reaching|short of|until you"
+        r" (?:have )?pass(?:ed)?|past|beyond) " + NP_END,
+        _heading_past,
+        "starting from the tray, head right and stop before you reach the jenga block",
+    ),
+    # "from the cylinder, head up toward the cube and stop halfway": between them
+    _rule(
+        r"\b(?:starting |start |begin |beginning |go |walk |move |head |travel )?(?:from|at) "
+        + NP
+        + r",?(?: (?:and )?(?:head|go|move|walk|travel|drive))?(?: up| down| over| across)? (?:to|"
+        r"toward|towards|near) ((?:the|a) (?:[a-z]+ ){0,5}?[a-z]+) and stop (?:halfway|midway|half way|in the"
+        r" middle)(?: there| along| between)?\b",
+        r"between \1 and \2",
+        "walk from the duck over to the tray and stop midway",
+    ),
+    # "start at the jenga block and keep moving in the direction of the duck"
+    _rule(
+        r"\b(?:start|begin|starting|beginning) (?:at|from) "
+        + NP
+        + r",? and (?:keep moving|keep going"
+        r"|move|go|head|continue)(?: on)? (?:in the direction of|toward|towards) " + NP_END,
+        r"in the direction of \2 from \1",
+        "start at the jenga block and keep moving in the direction of the duck",
+    ),
+    # "head toward the top-left corner of the table and stop short of the edge": that corner
+    _rule(
+        r"\b(?:head|go|move|drive|travel)(?: over)? (?:toward|towards|to|into) the ((?:top|bottom|"
+        r"upper|lower|back|front|far|near|rear)[- ](?:left|right))(?: hand)? corner( of the "
+        r"(?:table|tabletop))?(?:,? and stop (?:short of|before(?: you reach)?) (?:the|its) "
+        r"(?:edge|border|end))?",
+        r"in the \1 corner of the table",
+        "head toward the top-left corner of the table and stop short of the edge",
+    ),
     # "the container you drink from", "the thing you eat off", "the one with a beak": an
     # object said by what it is for or what it has
     _rule(
@@ -354,6 +499,12 @@ REWRITES: tuple[Rewrite, ...] = (
         r" (?:off|from|on|out of)(?: of)?\b",
         "the plate",
         "put it near the thing you eat off",
+    ),
+    _rule(
+        r"\b(?:the|a) (?:thing|object|one|item)(s?)(?: that| which)? (?:you |we |people )?(?:write|"
+        r"draw|scribble) with\b",
+        r"the pen\1",
+        "put it to the right of the things you write with",
     ),
     _rule(
         r"\b(?:the|a) (?:thing|object|one|item|toy|animal)(?: that| which)? (?:with|has|having) (?:a"

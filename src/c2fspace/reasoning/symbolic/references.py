@@ -570,8 +570,8 @@ class ReferenceParser(Cursor):
                 continue
             m = match_phrase(self.t, k, ORDINALS) or match_phrase(self.t, k, SUPERLATIVES)
             n = self._modifier_len(k) or (m[1] if m else 0)
-            if not n or self._noun_at(k) is not None:
-                break
+            if not n or any(self._noun_at(k + d) is not None for d in range(n)):
+                break  # ("the green apple and the knife": a colour name ending in a noun)
             k += n
         if k == lead or k >= len(self.t) or self.t[k] not in ("and", "or"):
             return None
@@ -691,6 +691,13 @@ class ReferenceParser(Cursor):
         m = match_phrase(self.t, j, colour_phrases())
         if m is None:
             return None
+        end = j + m[1]
+        if m[1] > 1 and self._noun_at(end - 1) is not None and self._noun_at(end) is None:
+            # "the green apple": the colour "green" and the noun, not the shade "green apple"
+            shorter = match_phrase(self.t[: end - 1], j, colour_phrases())
+            if shorter is None:
+                return None
+            m = shorter
         if m[1] == 1 and self.t[j] in ATTRIBUTE_WORDS and self.t[j] not in COLOURS:
             return None
         return str(m[0]), m[1]

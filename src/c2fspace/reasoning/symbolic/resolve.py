@@ -149,6 +149,14 @@ def _spelled(words: str) -> str:
     return " ".join(_SPELLINGS.get(w, w) for w in words.split())
 
 
+def _head_is(label: str | None, word: str) -> bool:
+    """Whether ``label`` ends in ``word`` ("water bottle" and "bottle")."""
+    if not label:
+        return False
+    lab, w = _spelled(" ".join(tokenize(label))).split(), _spelled(word).split()
+    return lab[-len(w) :] == w
+
+
 def same_noun(label: str | None, noun: str) -> float | None:
     """How well ``label`` matches ``noun``: 0 exact (or a word of the noun's one synonym
     group: a "cube" label for "block"), 1 a synonym or a category word that covers it ("the
@@ -177,6 +185,9 @@ def same_noun(label: str | None, noun: str) -> float | None:
         return 2
     if canonical_nouns(head_n) & canonical_nouns(lab):
         return 2
+    words = lab.split()
+    if len(words) > 1 and noun in words[:-1] and len(noun) >= 3:
+        return 2  # "the soda" for a "soda can", "the coffee" for a "coffee mug"
     near = {r for c in canonical_nouns(noun) for r in RELATED_NOUNS.get(c, ())}
     if canonical_nouns(lab) & near:  # "the brick" finds a block when no lego brick is there
         kin = {r for c in canonical_nouns(noun) for r in KINDRED_NOUNS.get(c, ())}
@@ -273,6 +284,16 @@ def _resolve(ref: Reference, scene: Scene, depth: int) -> Resolved:
         exact = [o for o in cands if o.label and _spelled(" ".join(tokenize(o.label))) == word]
         if exact:
             loose, cands = cands, exact
+    if (
+        not (ref.plural or ref.selectors)
+        and ref.word
+        and not any(_head_is(o.label, ref.word) for o in cands)
+    ):
+        # "the bottle" when the lexicon's cylinders are two soda cans (a synonym) and a
+        # water bottle (a head word): the one whose label ends in the word said
+        headed = [o for lv in sorted(levels) for o in levels[lv] if _head_is(o.label, ref.word)]
+        if headed:
+            loose, cands = cands, headed
     if ref.color is not None:
         # a colour chooses among the objects the noun names (its label, a synonym, a
         # broader label: "the grey container" is the grey bowl, not the white container),
