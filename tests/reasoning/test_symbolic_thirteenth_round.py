@@ -11,7 +11,11 @@ object said by its use or its parts ("the container you drink from", "the thing 
 beak"), "whatever is closest to X", a pick by rank of distance ("the ball that's second
 nearest the duck"), "the object in the tray nearest the duck" (the pick is the object's
 when there is one tray), "the block between the green one and the yellow one", elderly
-politeness and held letters ("pleeease"), and jargon ("proximal to", "distal to").
+politeness and held letters ("pleeease"), and jargon ("proximal to", "distal to"); from Q
+(44 / 70) and R (52 / 60, on the household scenes h001-h003), the free-space questions of
+point and region benchmarks ("Locate some free space left of the bowl"), route-like
+directions ("go to the plate, then move a bit to its right"), and household labels
+("the green apple", "the bottle", "the soda", "the electronics", "the notepad").
 
 The cases are variants of the batches' lines (other objects, other wording), so the
 batches keep measuring."""
@@ -204,4 +208,44 @@ def test_inverse_chains_and_qualified_anchors(scene_id: str, text: str, want: se
     ],
 )
 def test_uses_parts_ranks_and_picks_between(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        ("0000", "Identify some open space to the right of the plate", {"right:5"}),
+        ("0000", "Point at a free spot between the plate and the domino", {"between:5,7"}),
+        ("0000", "Find an empty area behind the tray that is free of clutter", {"above:1"}),
+        ("0000", "Mark a spot left of the domino where an object could go", {"left:7"}),
+        ("0000", "could you find a spot for the ball close to the plate?", {"near:5"}),
+        ("0000", "go to the plate, then move a bit to its right", {"right:5"}),
+        ("0000", "walk from the plate to the domino and stop halfway", {"between:5,7"}),
+        ("0000", "start at the domino and keep going toward the plate", {"along:5,7"}),
+        ("0000", "put it right of the cylinder that is further to the left", {"right:2"}),
+        ("0000", "put it below the ball nearest the left cylinder", {"below:6"}),
+    ],
+)
+def test_free_space_questions_and_routes(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # h001: basket 1, red apple 2, green apple 3 (in the basket), banana 4, orange 5,
+        # cutting board 6, knife 7, fork 8, spoon 9, coffee mug 10; h002: tray 1, laptop 2,
+        # mouse 3, pens 4-6, stapler 7, notebook 8, smartphone 9 (in the tray), mug 10;
+        # h003: box 1, remote 2, plant 3, books 4 and 5, soda cans 6 (red) and 7, water
+        # bottle 8, toy car 9, rubik's cube 10
+        ("h001", "put it between the red apple and the spoon", {"between:2,9"}),
+        ("h001", "pack it into the basket", {"inside:1"}),
+        ("h003", "put it left of the red soda", {"left:6"}),
+        ("h003", "put it behind the bottle", {"above:8"}),
+        ("h002", "put it far from the electronics", {"far:2+3+9"}),
+        ("h002", "put it next to the notepad", {"near:8"}),
+        ("h002", "put it left of the things you write with", {"left:4+5+6"}),
+    ],
+)
+def test_household_labels(scene_id: str, text: str, want: set[str]) -> None:
     assert program(text, scene_id) == want
