@@ -77,6 +77,7 @@ def write_region(
         subtitle: a line under the figure's title.
     """
     out = Path(out)
+    check_output_files(out)
     out.mkdir(parents=True, exist_ok=True)
     coarse = region.coarse
     coarse_mask = coarse.mask if coarse is not None else None
@@ -89,6 +90,9 @@ def write_region(
     save_png(out / "probability.png", np.round(region.probability * 255).astype(np.uint8))
     np.save(out / "probability.npy", region.probability)
     prompts = out / "prompts"
+    if prompts.is_dir():  # an earlier run's prompts would be counted (and shown) as this one's
+        for old in prompts.glob("*.png"):
+            old.unlink()
     trace = extract_images(region.trace, prompts)
     trace["status"], trace["warnings"] = region.status, list(region.warnings)
     if coarse is not None and coarse.visual_prompts:
@@ -116,6 +120,35 @@ def write_region(
         overlay=out / "overlay.png",
         figure=out / "figure.png",
     )
+
+
+#: the files :func:`write_region` writes under its folder
+REGION_FILES = (
+    "coarse_mask.png",
+    "mask.png",
+    "probability.png",
+    "probability.npy",
+    "trace.json",
+    "overlay.png",
+    "figure.png",
+)
+
+
+def check_output_files(out: str | Path) -> None:
+    """Raise :class:`~c2fspace.core.errors.ConfigError` when a file :func:`write_region`
+    writes under ``out`` cannot be, because a folder has its name (checked before any
+    work, so that nothing is left half-written), or ``prompts`` is a file."""
+    from c2fspace.core.errors import ConfigError
+
+    out = Path(out)
+    taken = [n for n in REGION_FILES if (out / n).is_dir()]
+    if (out / "prompts").exists() and not (out / "prompts").is_dir():
+        taken.append("prompts")
+    if taken:
+        raise ConfigError(
+            f"--out {out} already holds {', '.join(taken)} of another kind (a folder where a "
+            "file goes, or a file named prompts); choose another folder or remove them"
+        )
 
 
 def extract_images(trace: Any, directory: Path) -> Any:

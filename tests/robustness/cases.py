@@ -750,6 +750,78 @@ case(
 )
 
 
+# ------------------------------------------------------------------ stop 31's campaign
+# (an outside bad-input campaign of 309 cases; these are the defects it found)
+
+case(
+    "instruction-one-long-word",
+    "instructions",
+    (*G, "{scene}", "a" * 1900, *FAST),
+    1,
+    r"cannot understand .*\.\.\.",  # quoted, cut short; no 5 GB spelling search
+)
+case(
+    "instruction-too-long",
+    "instructions",
+    (*G, "{scene}", "left of the tray " * 700, *FAST),
+    1,
+    r"11900 characters long; at most 10000 are read",
+)
+case(
+    "tray-inside-itself",
+    "instructions",
+    (*G, "{scene}", "put the tray inside the tray", *FAST),
+    1,
+    r"'the tray' is the object to move itself",
+)
+case(
+    "out-holds-a-folder-named-trace-json",
+    "output paths",
+    (*G, "{scene}", "left of the tray", *FAST),
+    1,
+    r"already holds trace\.json",
+    setup=lambda tmp, bench: (tmp / "out" / "trace.json").mkdir(parents=True),
+    check=lambda tmp: sorted(p.name for p in (tmp / "out").iterdir()) == ["trace.json"],
+)
+case(
+    "image-is-a-device",
+    "images",
+    (*G, "/dev/null", "left of the tray", *FAST),
+    1,
+    r"not a regular file",
+)
+case(
+    "vlm-url-not-http",
+    "weights",
+    (
+        *G,
+        "{scene}",
+        "left of the tray",
+        "--reasoner",
+        "vlm",
+        "--base-url",
+        "ftp://127.0.0.1:9",
+        *FAST,
+    ),  # fmt: skip
+    1,
+    r"must be an http:// or https:// URL",
+)
+case(
+    "serve-unknown-log-level",
+    "options",
+    ("serve", "--port", "0", "--log-level", "loud"),
+    1,
+    r"--log-level must be one of critical, error, warning, info, debug, trace",
+)
+case(
+    "bench-speed-against-no-tree",
+    "benchmark folders",
+    ("bench", "speed", "--n", "1", "--sizes", "320x240", "--against", "{tmp}/nope"),
+    1,
+    r"no c2fspace package there",
+)
+
+
 # ------------------------------------------------------------------ running one case
 
 

@@ -211,9 +211,11 @@ def run_ground(
     (``warnings``: one ``c2fspace: warning: ...`` line per reason the region's status
     is not ``validated``, for stderr)."""
     from c2fspace.core.io import ensure_output_dir
+    from c2fspace.outputs import check_output_files
 
     image, instruction = inputs.image, inputs.instruction
     ensure_output_dir(out, "--out")  # before any work: a bad --out fails at once
+    check_output_files(out)
     if grounder is None and inputs.objects is None and Path(image).suffix.lower() != ".json":
         _require_perception()  # before loading models: without it masks must be given
 
@@ -367,10 +369,9 @@ def _placement(placement: Any, depth: Path | None, camera: Path | None) -> dict[
     )
     world = None
     if depth is not None and camera is not None:
-        try:
-            depth_map = np.load(depth, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise SceneError(f"cannot read depth {depth} as .npy: {exc}") from exc
+        from c2fspace.core.io import load_npy
+
+        depth_map = load_npy(depth, "depth")
         pose = PlacementPose(x, y, theta, placement.score)
         world = lift_to_world(pose, depth_map, CameraModel.from_json(camera)).to_dict()
         text += (

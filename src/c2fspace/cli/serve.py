@@ -76,7 +76,11 @@ def serve(
     samples: bool = typer.Option(
         True, "--samples/--no-samples", help="Serve generated samples to the page (sim extra)."
     ),
-    log_level: str = typer.Option("info", "--log-level", help="uvicorn's log level."),
+    log_level: str = typer.Option(
+        "info",
+        "--log-level",
+        help="uvicorn's log level: critical, error, warning, info, debug, trace.",
+    ),
 ) -> None:
     """Serve the grounding API (/v1/ground, /v1/ground_many, /v1/info, /healthz, /docs) and
     the web page (/) until Ctrl-C."""
@@ -85,6 +89,9 @@ def serve(
 
     from c2fspace.cli.ground import grounder_config
     from c2fspace.serve import serve as run
+    from c2fspace.serve.run import check_serve
+
+    check_serve(host, port, log_level)  # before the banner and the weights
 
     config = grounder_config(
         reasoner, model, base_url, cache_dir, coordinate_frame, max_iterations, refine, weights

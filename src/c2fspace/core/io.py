@@ -48,6 +48,8 @@ def ensure_output_dir(path: str | os.PathLike, what: str = "--out") -> Path:
     """
     from c2fspace.core.errors import ConfigError
 
+    if not str(path).strip():
+        raise ConfigError(f"{what} is empty; name a folder (it is created)")
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"{what} {path} is an existing file; name a folder (it is created)")
@@ -115,3 +117,25 @@ def read_json_or_empty(path: Path) -> Any:
         return json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError:
         return {}
+
+
+def load_npy(path: str | os.PathLike, what: str = "depth") -> Any:
+    """The array in the ``.npy`` file ``path`` (never unpickled).
+
+    Raises :class:`~c2fspace.core.errors.SceneError` with one line when the file is
+    missing, is no ``.npy`` file (numpy.save writes them) or cannot be read."""
+    import numpy as np
+
+    from c2fspace.core.errors import SceneError
+
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"{what} file not found: {path}")
+    try:
+        with path.open("rb") as f:
+            magic = f.read(6)
+        if magic != b"\x93NUMPY":
+            raise SceneError(f"{what} {path} is not a .npy array file (numpy.save writes them)")
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise SceneError(f"cannot read {what} {path} as .npy: {exc}") from exc

@@ -99,6 +99,10 @@ class SceneObject:
         return " ".join(parts) + (f" #{self.id}" if self.id is not None else "")
 
 
+#: the shortest image side a scene may have (the refiner's superpixels need 2 px)
+MIN_IMAGE_SIDE = 2
+
+
 @dataclass(eq=False)
 class Scene:
     """An RGB image and the objects in it.
@@ -131,6 +135,11 @@ class Scene:
             )
         if img.dtype != np.uint8:
             raise SceneError(f"image must be uint8, got {img.dtype}")
+        if min(img.shape[:2]) < MIN_IMAGE_SIDE:
+            raise SceneError(
+                f"image is {img.shape[1]}x{img.shape[0]} pixels; a table picture needs at "
+                f"least {MIN_IMAGE_SIDE} pixels on each side"
+            )
         self.objects = list(self.objects)
         for i, obj in enumerate(self.objects):
             if not isinstance(obj, SceneObject):
@@ -279,6 +288,8 @@ def load_image(path: str | os.PathLike) -> np.ndarray:
     path = Path(path)
     if path.is_dir():
         raise SceneError(f"{path} is a folder, not an image: give the path of a PNG or JPEG file")
+    if path.exists() and not path.is_file():
+        raise SceneError(f"{path} is not a regular file (a device or a pipe): give a PNG or JPEG")
     if not path.is_file():
         raise SceneError(f"image not found: {path}")
     try:

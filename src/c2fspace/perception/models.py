@@ -14,6 +14,7 @@ import os
 import threading
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -139,12 +140,34 @@ def _check_model_type(transformers: Any, model_id: str, kind: str, types: tuple[
 
 
 def _hub_kwargs() -> dict[str, Any]:
-    # Respect HF_HUB_OFFLINE explicitly: then from_pretrained never tries the network.
-    return {"local_files_only": True} if _offline() else {}
+    # Respect HF_HUB_OFFLINE explicitly: then from_pretrained never tries the network; and
+    # when the hub cannot be reached, read the local cache only, instead of retrying for
+    # a minute before saying the same
+    return {"local_files_only": True} if _offline() or not _hub_reachable() else {}
 
 
 def _offline() -> bool:
     return os.environ.get("HF_HUB_OFFLINE", "").strip().lower() in ("1", "true", "yes", "on")
+
+
+#: seconds to wait for the Hugging Face hub to answer a connection
+HUB_PROBE_S = 3.0
+
+
+@cache
+def _hub_reachable() -> bool:
+    """Whether a TCP connection to the hub ($HF_ENDPOINT, else huggingface.co) opens within
+    :data:`HUB_PROBE_S` (once per process)."""
+    import socket
+    from urllib.parse import urlparse
+
+    url = urlparse(os.environ.get("HF_ENDPOINT") or "https://huggingface.co")
+    port = url.port or (80 if url.scheme == "http" else 443)
+    try:
+        with socket.create_connection((url.hostname or "huggingface.co", port), HUB_PROBE_S):
+            return True
+    except OSError:
+        return False
 
 
 def _hub_cache_dir() -> str:
@@ -185,6 +208,8 @@ def _not_found_message(what: str, model_id: str, exc: BaseException) -> str:
     network = (
         "downloading is off (HF_HUB_OFFLINE is set)"
         if _offline()
+        else "the Hugging Face hub cannot be reached from here"
+        if not _hub_reachable()
         else f"the Hugging Face hub did not provide them ({_first_line(exc)})"
     )
     option = "--detector" if "detector" in what else "--segmenter"

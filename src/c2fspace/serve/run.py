@@ -10,20 +10,26 @@ import threading
 import time
 from typing import Any
 
-from c2fspace.core.errors import C2FSpaceError
+from c2fspace.core.errors import C2FSpaceError, ConfigError
 from c2fspace.core.optional import require_package
 from c2fspace.serve.settings import ServeSettings
 
-__all__ = ["run_server", "ServerThread", "free_port"]
+__all__ = ["run_server", "ServerThread", "free_port", "check_serve", "LOG_LEVELS"]
 
 
 def run_server(
     settings: ServeSettings, grounder: Any | None = None, log_level: str = "info"
 ) -> None:
-    """Serve until interrupted (blocking)."""
+    """Serve until interrupted (blocking).
+
+    Raises:
+        ConfigError: ``log_level`` is none of :data:`LOG_LEVELS`, or nothing can listen on
+            ``settings.host:settings.port`` (the port is taken, the address is not this
+            machine's); said before the grounder loads."""
     uvicorn = require_package("uvicorn", extra="serve")
     from c2fspace.serve import create_app
 
+    check_serve(settings.host, settings.port, log_level)
     app = create_app(settings, grounder)
     try:
         uvicorn.run(
@@ -31,6 +37,33 @@ def run_server(
         )
     finally:
         app.state.service.close()
+
+
+#: uvicorn's log levels
+LOG_LEVELS = ("critical", "error", "warning", "info", "debug", "trace")
+
+
+def check_serve(host: str, port: int, log_level: str = "info") -> None:
+    """Raise :class:`ConfigError` when ``log_level`` is none of :data:`LOG_LEVELS` or a
+    server could not listen on ``host:port`` now (the port taken, no such address)."""
+    if log_level.lower() not in LOG_LEVELS:
+        raise ConfigError(f"--log-level must be one of {', '.join(LOG_LEVELS)}, got {log_level!r}")
+    if not 0 <= port <= 65535:
+        raise ConfigError(f"--port must lie in 0..65535, got {port}")
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except (OSError, UnicodeError) as e:
+        raise ConfigError(f"cannot listen on {host}:{port}: {host!r} is no address ({e})") from e
+    family, kind, proto, _, addr = infos[0]
+    with socket.socket(family, kind, proto) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(addr)
+        except OSError as e:
+            why = e.strerror or str(e)
+            raise ConfigError(
+                f"cannot listen on {host}:{port}: {why} (another server on that port? try --port)"
+            ) from e
 
 
 def free_port(host: str = "127.0.0.1") -> int:

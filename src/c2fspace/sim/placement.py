@@ -342,13 +342,9 @@ def placement_report(
     pose = placement_pose(region, footprint, angles=angles)
     world = None
     if depth_path is not None and camera_path is not None:
-        depth_path = Path(depth_path)
-        if not depth_path.is_file():
-            raise SceneError(f"depth file not found: {depth_path}")
-        try:
-            depth = np.load(depth_path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise SceneError(f"cannot read depth {depth_path} as .npy: {exc}") from exc
+        from c2fspace.core.io import load_npy
+
+        depth = load_npy(depth_path, "depth")
         world = lift_to_world(pose, depth, CameraModel.from_json(camera_path)).to_dict()
     return {
         "pixel": pose.to_dict(),

@@ -77,6 +77,12 @@ def speed(
         raise ConfigError("--n and --rounds must be at least 1")
     if threads is not None and threads < 1:
         raise ConfigError(f"--threads must be at least 1, got {threads}")
+    for tree in against:
+        if not (tree / "c2fspace" / "__init__.py").is_file():
+            raise ConfigError(
+                f"--against {tree}: no c2fspace package there; pass the src/ directory of "
+                "another checkout (the folder that holds c2fspace/)"
+            )
     if vlm_latency is not None:
         from c2fspace.bench.eval.throughput import throughput_table, vlm_throughput
 

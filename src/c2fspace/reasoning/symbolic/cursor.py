@@ -173,6 +173,15 @@ def open_word(tok: str) -> bool:
     return tok.isalpha() and len(tok) > 1 and tok not in VOCABULARY and tok not in FUNCTION_WORDS
 
 
+#: the most characters of the instruction an error message quotes
+QUOTE_CHARS = 160
+
+
+def _clip(text: str) -> str:
+    """``text`` cut to :data:`QUOTE_CHARS` characters (with "..." when cut)."""
+    return text if len(text) <= QUOTE_CHARS else text[: QUOTE_CHARS - 3] + "..."
+
+
 class Cursor:
     """Tokens, a position in them, and what the clauses parsed so far left behind."""
 
@@ -242,13 +251,14 @@ class Cursor:
         return None if object_follows else pos
 
     def fail(self, understood: list[Clause], target: Reference | None, what: str) -> ParseError:
-        rest = " ".join(self.t[self.i :])
-        got = " and ".join(c.text for c in understood) or "no spatial relation yet"
-        tgt = f"object to move: {target.text!r}; " if target else ""
+        rest = _clip(" ".join(self.t[self.i :]))
+        got = _clip(" and ".join(c.text for c in understood)) or "no spatial relation yet"
+        tgt = f"object to move: {_clip(target.text)!r}; " if target else ""
+        text = _clip(self.text)
         if rest:
-            head = f"cannot understand {rest!r} in {self.text!r} ({what})"
+            head = f"cannot understand {rest!r} in {text!r} ({what})"
         else:  # every word was read, none says where
-            head = f"{what} in {self.text!r}"
+            head = f"{what} in {text!r}"
         return ParseError(
             f"{head}; understood so far: "
             f"{tgt}{got}. Say where with a relation (left of, right of, above, below, near, "

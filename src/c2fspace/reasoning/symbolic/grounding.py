@@ -121,6 +121,11 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
     return _ground(query, scene)
 
 
+#: relations no object can have to itself (a direction, "far", "between" and "along" from
+#: itself are a move from where it is: "move the ball halfway to the tray")
+_NOT_SELF = frozenset({"inside", "outside", "near"})
+
+
 def _ground(query: Query, scene: Scene) -> Grounding:
     moved = scene.moved  # identified by the Grounder (reasoning.moved_object)
     named = None
@@ -150,6 +155,19 @@ def _ground(query: Query, scene: Scene) -> Grounding:
     for c in query.clauses:
         for a in c.anchors:
             visit(a)
+            only = resolved[a].objects
+            if (
+                mover is not None
+                and c.relation in _NOT_SELF
+                and len(only) == 1
+                and only[0] is mover
+            ):
+                # "put the tray inside the tray" ("move the mug a bit left" is from where it
+                # is, and stays)
+                raise ReasoningError(
+                    f"{a.text!r} is the object to move itself, so it cannot be "
+                    f"{c.relation} {a.text!r}; name another object to place it by"
+                )
         if c.distance is not None:
             for r in c.distance.between:
                 visit(r)

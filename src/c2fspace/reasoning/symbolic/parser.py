@@ -74,7 +74,10 @@ from c2fspace.reasoning.symbolic.query import (
 )
 from c2fspace.reasoning.symbolic.references import ReferenceParser
 
-__all__ = ["parse_instruction", "noun_table"]
+__all__ = ["parse_instruction", "noun_table", "MAX_INSTRUCTION_CHARS"]
+
+#: the longest instruction read (a bound on the work; the HTTP server takes 2000)
+MAX_INSTRUCTION_CHARS = 10_000
 
 #: words that say where, so a span holding one is never a remark (:meth:`_Parser._remark`)
 _PLACE_WORDS = frozenset(
@@ -254,6 +257,11 @@ def parse_instruction(instruction: str, extra_nouns: Iterable[str] = ()) -> Quer
     """
     if not isinstance(instruction, str) or not instruction.strip():
         raise ParseError("the instruction is empty; say where to put the object")
+    if len(instruction) > MAX_INSTRUCTION_CHARS:
+        raise ParseError(
+            f"the instruction is {len(instruction)} characters long; at most "
+            f"{MAX_INSTRUCTION_CHARS} are read (say where to put the object in a sentence or two)"
+        )
     tokens = tokenize(instruction)
     if not tokens:
         raise ParseError(f"no words in the instruction {instruction!r}")

@@ -34,6 +34,9 @@ T = TypeVar("T")
 _WORD = re.compile(r"[A-Za-z]+")
 _LETTERS = string.ascii_lowercase
 MIN_LEN = 3
+#: words longer than this are not corrected: no known word is near them, and the one-edit
+#: neighbours of a word cost memory in the square of its length
+MAX_LEN = 32
 
 
 @dataclass(frozen=True)
@@ -161,8 +164,8 @@ def correct_spelling(text: str, labels: Iterable[str] = ()) -> tuple[str, tuple[
     def fix(m: re.Match[str]) -> str:
         typed = m.group(0)
         low = typed.lower()
-        if len(low) < MIN_LEN or low in known or _plural_of_known(low, known):
-            return typed
+        if len(low) < MIN_LEN or len(low) > MAX_LEN or low in known or _plural_of_known(low, known):
+            return typed  # (a run of letters longer than any word is no slip of one)
         read = _nearest(low, known, core)
         if read is None:
             return typed

@@ -76,6 +76,21 @@ REASONING_EFFORTS = ("none", "minimal", "low", "medium", "high", "xhigh")
 log = logging.getLogger("c2fspace.vlm")
 
 
+def _hint(exc: BaseException | None) -> str:
+    """What a user can do about ``exc``: a server that answers 404, 405 or 501 to
+    ``POST <base_url>/chat/completions`` is no OpenAI-compatible one (or the URL lacks
+    its ``/v1``); a refused connection has nothing listening."""
+    status = getattr(exc, "status_code", None)
+    if status in (404, 405, 501):
+        return (
+            " (the server does not answer POST <base-url>/chat/completions: is it an "
+            "OpenAI-compatible server, and does the URL end in /v1?)"
+        )
+    if type(exc).__name__ == "APIConnectionError":
+        return " (nothing answered at that address: is the server running, and is the URL right?)"
+    return ""
+
+
 def _backoff_sleep(seconds: float) -> None:
     """Wait before a retry; tests replace this to run instantly."""
     time.sleep(seconds)
@@ -137,6 +152,15 @@ class VLMClient:
             raise ConfigError("replay-only mode needs a response cache directory (cache_dir)")
         self.model = str(model).strip()
         self.base_url = base_url or os.environ.get("OPENAI_BASE_URL") or None
+        if self.base_url is not None:
+            from urllib.parse import urlparse
+
+            url = urlparse(self.base_url)
+            if url.scheme not in ("http", "https") or not url.netloc:
+                raise ConfigError(
+                    "the VLM address must be an http:// or https:// URL such as "
+                    f"http://localhost:8000/v1, got {self.base_url!r}"
+                )
         self._api_key = api_key
         self.timeout_s = float(timeout_s)
         self.max_attempts = int(max_attempts)
@@ -469,7 +493,7 @@ class VLMClient:
                 _backoff_sleep(delay)
         raise VLMResponseError(
             f"{self._where()} failed {attempts} times; last error: {type(last).__name__}: "
-            f"{_message(last)}"
+            f"{_message(last)}{_hint(last)}"
         )
 
     def _wants_max_completion_tokens(self, exc: Exception, params: dict[str, Any]) -> bool:
