@@ -152,3 +152,22 @@ def test_tiny_and_special_images_are_scene_errors(tmp_path: Path):
         Scene(np.zeros((1, 1, 3), np.uint8))
     with pytest.raises(SceneError, match="not a regular file"):
         load_image("/dev/null")
+
+
+def test_a_large_disc_opens_by_distance_transforms_as_the_kernel_does():
+    # a 4000 x 3000 photo's slivers radius is ~62 px: the kernel's opening took 13 of the
+    # coarse stage's 22 s there; two distance transforms give the same part
+    import cv2
+
+    from c2fspace.reasoning.symbolic import ellipses
+
+    part = np.zeros((600, 800), bool)
+    cv2.ellipse(part.view(np.uint8), (400, 300), (250, 140), 20, 0, 360, 1, -1)
+    part[20:30, :] = True  # a sliver the opening removes
+    part[280:330, 560:760] = True
+    fast = ellipses.placeable(part, 30)
+    assert 30 > ellipses.DISTANCE_OPENING_ABOVE
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (61, 61))
+    exact = cv2.morphologyEx(part.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
+    assert not fast[25, 400] and exact.sum() > 0
+    assert (fast ^ exact).sum() <= 0.002 * exact.sum()

@@ -36,6 +36,11 @@ def best_part(score: np.ndarray, tau: float, keep_share: float = 0.15) -> np.nda
     return good[labels]
 
 
+#: discs of a larger radius (px) open by distance transforms (:func:`placeable`); at
+#: 640 x 480 the radius is 10 and the kernel's opening is kept
+DISTANCE_OPENING_ABOVE = 12
+
+
 def placeable(part: np.ndarray, radius: float) -> np.ndarray:
     """The part less its slivers: a morphological opening with a disc of ``radius`` px
     (where an object cannot sit, a person would not mark); the part itself if nothing
@@ -45,8 +50,18 @@ def placeable(part: np.ndarray, radius: float) -> np.ndarray:
     r = int(round(radius))
     if r < 1:
         return part
-    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    opened = cv2.morphologyEx(part.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
+    if r > DISTANCE_OPENING_ABOVE:
+        # a large disc (a photo of several megapixels): the same opening by two distance
+        # transforms, linear in pixels where the kernel's cost grows with its area
+        inside = cv2.distanceTransform(part.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        core = inside > r
+        if not core.any():
+            return part
+        away = cv2.distanceTransform((~core).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        opened = (away <= r) & part
+    else:
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+        opened = cv2.morphologyEx(part.astype(np.uint8), cv2.MORPH_OPEN, k).astype(bool)
     return opened if opened.sum() >= 0.2 * part.sum() else part
 
 
