@@ -30,7 +30,13 @@ documentation (sources in :mod:`.profiles`):
 - ``"florence"``: Florence-2's ``<loc_x1><loc_y1><loc_x2><loc_y2>``, 0-999 bins of
   1/1000 (supervision's ``from_florence_2``);
 - ``"lists"``: bare lists ``[x1, y1, x2, y2]`` (or ``[x, y]``) anywhere in the text, as
-  LLaVA (0-1) and CogVLM (0-1000, ``[[x0,y0,x1,y1]]``) write boxes.
+  LLaVA (0-1) and CogVLM (0-1000, ``[[x0,y0,x1,y1]]``) write boxes;
+- ``"qwen2-bare"`` and ``"tagged-bare"``: the ``"qwen2"`` and ``"tagged"`` forms with their
+  special tokens stripped, as vLLM and lmdeploy return them by default
+  (``skip_special_tokens``; vllm-project/vllm issue #27636, InternLM/lmdeploy #2259):
+  ``plate(803,150),(937,312)`` and ``plate803 150 937 312``. Only a profile that lists
+  them reads them (a bare pair of pairs names no family); InternVL's stripped
+  ``[[x1, y1, x2, y2]]`` is the ``"lists"`` form.
 
 Numbers come back in the model's frame as written, pairs already put in (x, y)
 order by ``frame.order``; :mod:`.wire` converts them to original pixels.
@@ -60,6 +66,8 @@ NATIVE_FORMS = (
     "paligemma",
     "florence",
     "lists",
+    "qwen2-bare",
+    "tagged-bare",
 )
 _BOX_KEYS = {"qwen": ("bbox_2d", "bbox"), "gemini": ("box_2d",)}
 _POINT_KEYS = {"qwen": ("point_2d",), "gemini": ("point",)}
@@ -83,6 +91,15 @@ _QWEN2_BOX = re.compile(
     + _NUMBER
     + r"\)\s*<\|?/?box(?:_end\|)?>",
     re.IGNORECASE,
+)
+#: Qwen2-VL's box with its tokens stripped: (x1,y1),(x2,y2)
+_QWEN2_BARE = re.compile(
+    r"\(" + _NUMBER + "," + _NUMBER + r"\)\s*,?\s*\(" + _NUMBER + "," + _NUMBER + r"\)"
+)
+#: MiniCPM-V / Doubao's box with its tags stripped: four numbers apart by spaces
+_TAGGED_BARE = re.compile(
+    r"(?<![\d.,])(\d+(?:\.\d+)?)[ \t]+(\d+(?:\.\d+)?)[ \t]+(\d+(?:\.\d+)?)[ \t]+"
+    r"(\d+(?:\.\d+)?)(?![\d.,])"
 )
 #: InternVL: <box>[[x1, y1, x2, y2], ...]</box>
 _INTERNVL_BOX = re.compile(r"<box>\s*(\[.*?\])\s*</box>", re.IGNORECASE | re.DOTALL)
@@ -143,6 +160,11 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
         if out:
             out.form = "qwen2"
             return out
+    if "qwen2-bare" in forms:
+        _text_boxes(_QWEN2_BARE.finditer(s), frame, out)
+        if out:
+            out.form = "qwen2-bare"
+            return out
     if "internvl" in forms:
         for m in _INTERNVL_BOX.finditer(s):
             try:
@@ -173,6 +195,11 @@ def parse_native(text: str, forms: tuple[str, ...], frame: CoordinateFrame) -> N
                 out.points.append(frame.order(float(m.group(1)), float(m.group(2))))
         if out:
             out.form = "tagged"
+            return out
+    if "tagged-bare" in forms:
+        _text_boxes(_TAGGED_BARE.finditer(s), frame, out)
+        if out:
+            out.form = "tagged-bare"
             return out
     for form, pattern, token in (
         ("paligemma", _PALIGEMMA_LOC, _PALIGEMMA_TOKEN),

@@ -206,7 +206,7 @@ PROFILES: dict[str, ModelProfile] = {
             (r"qwen2[-_ ]vl", r"^qwen[-_ ]vl[-_ ]chat"),
             frame="0-1000",
             picture=PictureLimits(max_side=2048),
-            native_forms=("qwen2", "qwen"),
+            native_forms=("qwen2", "qwen", "qwen2-bare"),
             note="<|box_start|>(x1,y1),(x2,y2)<|box_end|>, 0-1000 over the picture",
         ),
         ModelProfile(
@@ -214,7 +214,7 @@ PROFILES: dict[str, ModelProfile] = {
             (r"internvl",),
             frame="0-1000",
             picture=PictureLimits(max_side=2048),
-            native_forms=("internvl",),
+            native_forms=("internvl", "lists"),
             note="<ref>..</ref><box>[[x1, y1, x2, y2]]</box>, 0-1000 over the picture",
         ),
         ModelProfile(
@@ -264,7 +264,7 @@ PROFILES: dict[str, ModelProfile] = {
             (r"minicpm[-_ ]?[vo]",),
             frame="0-1000",
             picture=PictureLimits(max_side=1792),
-            native_forms=("tagged",),
+            native_forms=("tagged", "tagged-bare"),
             note="<box>x1 y1 x2 y2</box>, 0-1000 over the picture",
         ),
         ModelProfile(
@@ -272,7 +272,7 @@ PROFILES: dict[str, ModelProfile] = {
             (r"doubao", r"seed[-_ .]?\d(\.\d+)?[-_ .]?vl"),
             frame="0-1000",
             picture=PictureLimits(max_side=2048),
-            native_forms=("tagged",),
+            native_forms=("tagged", "tagged-bare"),
             note="<bbox>x1 y1 x2 y2</bbox>, 0-1000 over the picture",
         ),
         ModelProfile(

@@ -119,12 +119,16 @@ _MAX_ELLIPSES = 16
 _MAX_POINTS = 64
 
 
-def extract_json(text: str | dict[str, Any]) -> dict[str, Any]:
+def extract_json(text: str | dict[str, Any], keys: tuple[str, ...] = ()) -> dict[str, Any]:
     """The JSON object in a model's answer.
 
     Accepts a bare object, an object in a ```json fence, or an object embedded in
-    prose (the first complete one wins), after dropping any ``<think>...</think>``. Raises :class:`ParseError` saying whether
-    the JSON was missing or truncated.
+    prose, after dropping any ``<think>...</think>``. Of several objects, the answer is
+    the last one that holds ``keys[0]`` (the key the prompt asks for), else the last one
+    that holds any of ``keys`` (its aliases), else the first: a model that works in
+    steps writes the objects it found first ("step (i): {"object": "plate", "center":
+    ...}") and its answer, or a corrected answer, last. Raises :class:`ParseError`
+    saying whether the JSON was missing or truncated.
     """
     if isinstance(text, dict):
         return text
@@ -139,24 +143,42 @@ def extract_json(text: str | dict[str, Any]) -> dict[str, Any]:
                 "raise max_completion_tokens)"
             )
         raise ParseError("the model's answer was empty")
-    candidates = [s] + [m.group(1).strip() for m in _FENCE.finditer(s)]
-    for cand in candidates:
+    try:
+        whole = json.loads(s)
+    except (json.JSONDecodeError, RecursionError):
+        whole = None
+    if isinstance(whole, dict):
+        return whole
+    found: list[dict[str, Any]] = []
+    for m in _FENCE.finditer(s):
         try:
-            value = json.loads(cand)
+            value = json.loads(m.group(1).strip())
         except (json.JSONDecodeError, RecursionError):
             continue
         if isinstance(value, dict):
-            return value
+            found.append(value)
     decoder = json.JSONDecoder()
-    for i, ch in enumerate(s):
-        if ch != "{":
+    i = 0
+    while i < len(s):
+        if s[i] != "{":
+            i += 1
             continue
         try:
-            value, _ = decoder.raw_decode(s, i)
+            value, end = decoder.raw_decode(s, i)
         except (json.JSONDecodeError, RecursionError):
+            i += 1
             continue
         if isinstance(value, dict):
-            return value
+            found.append(value)
+            i = end  # the objects nested in it are its own
+        else:
+            i += 1
+    if found:
+        for wanted in (keys[:1], keys):
+            holding = [d for d in found if any(k in d for k in wanted)]
+            if holding:
+                return holding[-1]
+        return found[0]
     if "{" in s:
         raise ParseError(
             "the model's answer holds a JSON object that does not parse (truncated or "
@@ -284,7 +306,7 @@ def native_frame_read(answer: str | dict[str, Any], forms: tuple[str, ...]) -> s
     if not isinstance(answer, str):
         return None
     try:
-        data = extract_json(answer)
+        data = extract_json(answer, (*_CENTRE_KEYS, "points"))
         if any(k in data for k in ("center_coordinates", "centers", "center", "centre", "points")):
             return None  # our own answer: read as asked
     except ParseError:
@@ -292,6 +314,10 @@ def native_frame_read(answer: str | dict[str, Any], forms: tuple[str, ...]) -> s
     asked = parse_frame("pixel")
     found = read_native(answer, forms, asked)
     return None if found is None or found[1] is asked else found[1].name
+
+
+#: a proposal's centre key as the prompt asks for it, then the aliases read
+_CENTRE_KEYS = ("center_coordinates", "centers", "center", "centre")
 
 
 def parse_proposal(
@@ -314,8 +340,8 @@ def parse_proposal(
     h, w = int(shape[0]), int(shape[1])
     layout = layout or GridLayout(h, w, 0, 0, h, w, step=0)
     try:
-        data = extract_json(answer)
-        if not any(k in data for k in ("center_coordinates", "centers", "center", "centre")):
+        data = extract_json(answer, _CENTRE_KEYS)
+        if not any(k in data for k in _CENTRE_KEYS):
             _field(data, "center_coordinates")  # raises, naming the keys it has
     except ParseError as exc:
         native, native_frame = _native_or_raise(answer, forms, frame, exc)
@@ -369,7 +395,7 @@ def _normalised(centres: list[tuple[float, float]], axes: list[tuple[float, floa
 def looks_normalised(answer: str | dict[str, Any]) -> bool:
     """The proposal ``answer`` gives every coordinate in [0, 1] (see :func:`parse_proposal`)."""
     try:
-        data = extract_json(answer)
+        data = extract_json(answer, _CENTRE_KEYS)
         centres = _pairs(_field(data, "center_coordinates", ("centers", "center", "centre")), "c")
         axes = _pairs(_field(data, "semi_axes_lengths", ("semi_axes", "axes")), "a")
     except ParseError:
@@ -436,7 +462,7 @@ def _points_ellipse(pts: np.ndarray, shape: tuple[int, int]) -> Ellipse:
 
 def parse_verdict(answer: str | dict[str, Any]) -> Verdict:
     """A validator answer -> :class:`Verdict` (``judgment`` must be "pass" or "fail")."""
-    data = extract_json(answer)
+    data = extract_json(answer, ("judgment", "verdict", "decision", "result"))
     judgment = _field(data, "judgment", ("verdict", "decision", "result"))
     if isinstance(judgment, bool):
         passed = judgment
@@ -452,7 +478,7 @@ def parse_verdict(answer: str | dict[str, Any]) -> Verdict:
 
 def parse_analysis(answer: str | dict[str, Any]) -> InstructionAnalysis:
     """An instruction-analysis answer -> :class:`InstructionAnalysis`."""
-    data = extract_json(answer)
+    data = extract_json(answer, ("multi_hop", "multihop", "needs_distance"))
     multi = _boolean(_field(data, "multi_hop", ("multihop",)), "multi_hop")
     dist = _boolean(_field(data, "needs_distance", ("distance",)), "needs_distance")
     phrases = _strings(data.get("object_phrases", []), "object_phrases")
@@ -481,7 +507,7 @@ def parse_points(
     h, w = int(shape[0]), int(shape[1])
     layout = layout or GridLayout(h, w, 0, 0, h, w, step=0)
     try:
-        data = extract_json(answer)
+        data = extract_json(answer, ("points", "point"))
         pts = _pairs(_field(data, "points", ("point",)), "points")
         pts = [frame.order(x, y) for x, y in pts]
     except ParseError as exc:
