@@ -45,3 +45,14 @@ def test_vllm_strips_the_special_tokens_of_qwen2_internvl_and_minicpm():
 def test_a_bare_pair_of_pairs_names_no_family():
     # without a profile that lists the stripped form, "(803,150),(937,312)" is no box
     assert read_native("free space (803,150),(937,312)", (), parse_frame("pixel")) is None
+
+
+def test_an_answer_without_choices_passes_on_the_servers_message():
+    from c2fspace.reasoning.vlm.client import _served_error
+
+    class Answer:
+        def model_dump(self):
+            return {"choices": None, "error": {"message": "upstream model crashed"}}
+
+    assert _served_error(Answer()) == "upstream model crashed"
+    assert _served_error({"choices": []}) == ""

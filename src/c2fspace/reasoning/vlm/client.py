@@ -29,6 +29,7 @@ from ``OPENAI_BASE_URL`` / ``OPENAI_API_KEY`` as the SDK reads them.
 from __future__ import annotations
 
 import contextlib
+import json
 import logging
 import os
 import threading
@@ -74,6 +75,19 @@ DEFAULT_CHAT_TEMPERATURE = 0.0
 REASONING_EFFORTS = ("none", "minimal", "low", "medium", "high", "xhigh")
 
 log = logging.getLogger("c2fspace.vlm")
+
+
+def _served_error(resp: Any) -> str:
+    """The message of a 200 answer that holds ``{"error": {"message": ...}}`` (or an
+    ``error`` string) instead of choices, cut to 200 characters; "" when none."""
+    try:
+        extra = resp.model_dump() if hasattr(resp, "model_dump") else dict(resp)
+    except Exception:  # noqa: BLE001 - whatever the server sent, the choices are missing
+        return ""
+    err = extra.get("error") if isinstance(extra, dict) else None
+    if isinstance(err, dict):
+        err = err.get("message") or err.get("type") or json.dumps(err)[:200]
+    return str(err)[:200] if err else ""
 
 
 def _hint(exc: BaseException | None) -> str:
@@ -513,7 +527,11 @@ class VLMClient:
         try:
             choice = resp.choices[0]
         except (AttributeError, IndexError, TypeError) as exc:
-            raise VLMResponseError(f"{self._where()} answered without choices") from exc
+            said = _served_error(resp)
+            raise VLMResponseError(
+                f"{self._where()} answered without choices"
+                + (f"; it said: {said}" if said else " (is it an OpenAI-compatible server?)")
+            ) from exc
         msg = choice.message
         text = msg.content or ""
         if not text and getattr(msg, "refusal", None):
