@@ -24,6 +24,7 @@ a set of clauses; a ``!`` line passes when the parser or the resolver rejects it
     python tests/reasoning/heldout.py --fresh-p [--show]  # ... and fresh_sentences_p.txt
     python tests/reasoning/heldout.py --fresh-q [--show]  # ... and fresh_sentences_q.txt
     python tests/reasoning/heldout.py --fresh-r [--show]  # ... and fresh_sentences_r.txt
+    python tests/reasoning/heldout.py --fresh-s [--show]  # ... and fresh_sentences_s.txt
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ FRESH_O = Path(__file__).parent / "data" / "fresh_sentences_o.txt"
 FRESH_P = Path(__file__).parent / "data" / "fresh_sentences_p.txt"
 FRESH_Q = Path(__file__).parent / "data" / "fresh_sentences_q.txt"
 FRESH_R = Path(__file__).parent / "data" / "fresh_sentences_r.txt"
+FRESH_S = Path(__file__).parent / "data" / "fresh_sentences_s.txt"
 #: copies of generated scenes, and the fresh set's own (write_fresh_scenes.py)
 SCENES = Path(__file__).parent / "data" / "heldout_scenes"
 FRESH_SCENES = Path(__file__).parent / "data" / "fresh_scenes"
@@ -202,6 +204,7 @@ def main(argv: list[str]) -> int:
         "--fresh-p": FRESH_P,
         "--fresh-q": FRESH_Q,
         "--fresh-r": FRESH_R,
+        "--fresh-s": FRESH_S,
     }
     path = next((p for a, p in named.items() if a in argv), DATA)
     items = load_items(path)
