@@ -249,3 +249,24 @@ def test_free_space_questions_and_routes(scene_id: str, text: str, want: set[str
 )
 def test_household_labels(scene_id: str, text: str, want: set[str]) -> None:
     assert program(text, scene_id) == want
+
+
+@pytest.mark.parametrize(
+    ("scene_id", "text", "want"),
+    [
+        # batch S (71 / 80 first run): typed slips, verbs and a "one" of the moved kind
+        ("0000", "id like the ball nearer to the plate", {"near:5"}),
+        ("0000", "put the ball in front of the plate, not to far from it", {"below:5", "near:5"}),
+        (
+            "0000",
+            "put it below the plate but don't let it get close to the domino",
+            {"below:5", "far:7"},
+        ),
+        ("0000", "could you wedge the ball between the plate and the domino", {"between:5,7"}),
+        ("0000", "lay the domino flat next to the plate", {"near:5"}),
+        ("h002", "put the blue biro between the red one and the black one", {"between:5,6"}),
+        ("0004", "put it right of the domino that's off on its own", {"right:7"}),
+    ],
+)
+def test_typed_slips_verbs_and_one_of_the_kind(scene_id: str, text: str, want: set[str]) -> None:
+    assert program(text, scene_id) == want

@@ -126,6 +126,26 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
 _NOT_SELF = frozenset({"inside", "outside", "near"})
 
 
+def _one_of_the_kind(ref: Reference, target: Reference | None, scene: Scene) -> Resolved | None:
+    """ "put the red pen between the blue one and the black one": a "one" with a colour or
+    an attribute is of the moved object's kind when objects of that kind fit it (the blue
+    pen, not any blue thing); None otherwise (resolved as any object; "the one at the
+    top" stays any object, as it did)."""
+    if (
+        target is None
+        or target.noun in ("object", "table")
+        or ref.noun != "object"
+        or ref.word != "one"
+        or not (ref.color or ref.attributes)
+    ):
+        return None
+    try:
+        kind = resolve_reference(replace(ref, noun=target.noun, word=target.word), scene)
+    except ObjectNotFoundError:
+        return None
+    return kind if kind.objects else None
+
+
 def _ground(query: Query, scene: Scene) -> Grounding:
     moved = scene.moved  # identified by the Grounder (reasoning.moved_object)
     named = None
@@ -141,7 +161,7 @@ def _ground(query: Query, scene: Scene) -> Grounding:
     def visit(ref: Reference) -> None:
         if ref not in resolved:
             try:
-                r = resolve_reference(ref, scene)
+                r = _one_of_the_kind(ref, query.target, scene) or resolve_reference(ref, scene)
             except ObjectNotFoundError as exc:
                 raise ObjectNotFoundError(f"{exc}; understood: {query.describe()}") from exc
             if (

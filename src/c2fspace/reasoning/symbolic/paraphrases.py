@@ -486,6 +486,25 @@ REWRITES: tuple[Rewrite, ...] = (
         r"in the \1 corner of the table",
         "head toward the top-left corner of the table and stop short of the edge",
     ),
+    # "id like the ball closer to ...": "I'd" typed without its apostrophe
+    _rule(r"^\s*id (?=(?:like|love|prefer|want|rather)\b)", "i d ", "id like the football closer"),
+    # "not to far from it": "too"
+    _rule(r"\bnot to (far|close|near)\b", r"not too \1", "not to far from it"),
+    # "don't let it get near the notebook": away from it
+    _rule(
+        r"\b(?:(?:but|and) )?(?:don'?t|do not|never) let it (?:get |go |come |be |end up )?"
+        r"(?:too )?(near|close to|next to|near to)\b",
+        "and far from",
+        "put the mug in front of the mouse but don't let it get near the notebook",
+    ),
+    # "the domino that's off on its own to the right": the lone one (where it is said too)
+    _rule(
+        r"\bthe ([a-z]+) (?:that|which)(?:'s| is) (?:off |sitting |standing |lying |set )?(?:on its"
+        r" own|by itself|all (?:on its own|alone|by itself)|alone|apart from the others|apart)"
+        r"(?: (?:to|on|at|over) the (?:right|left|top|bottom|far right|far left))?\b",
+        r"the lone \1",
+        "put it just left of the domino that's off on its own to the right",
+    ),
     # "the container you drink from", "the thing you eat off", "the one with a beak": an
     # object said by what it is for or what it has
     _rule(
