@@ -245,6 +245,8 @@ def test_free_space_questions_and_routes(scene_id: str, text: str, want: set[str
         ("h002", "put it far from the electronics", {"far:2+3+9"}),
         ("h002", "put it next to the notepad", {"near:8"}),
         ("h002", "put it left of the things you write with", {"left:4+5+6"}),
+        # "coffee" is an XKCD colour, but with nothing after it, the first word of a label
+        ("h001", "put it near the coffee", {"near:10"}),
     ],
 )
 def test_household_labels(scene_id: str, text: str, want: set[str]) -> None:

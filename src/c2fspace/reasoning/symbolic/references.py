@@ -700,6 +700,14 @@ class ReferenceParser(Cursor):
             m = shorter
         if m[1] == 1 and self.t[j] in ATTRIBUTE_WORDS and self.t[j] not in COLOURS:
             return None
+        nxt = self.t[j + m[1]] if j + m[1] < len(self.t) else None
+        if (
+            m[1] == 1
+            and self.t[j] not in COLOURS
+            and nxt in (None, ",", "and", "or", "but", "while", "please")
+            and any(len(k) > 1 and k[0] == self.t[j] for k in self.nouns)
+        ):
+            return None  # "near the coffee" with a coffee mug: the mug, not the shade
         return str(m[0]), m[1]
 
     def _modifier_len(self, j: int) -> int:
