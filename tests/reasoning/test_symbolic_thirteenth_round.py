@@ -266,6 +266,7 @@ def test_household_labels(scene_id: str, text: str, want: set[str]) -> None:
         ),
         ("0000", "could you wedge the ball between the plate and the domino", {"between:5,7"}),
         ("0000", "lay the domino flat next to the plate", {"near:5"}),
+        ("0000", "put it right of the flat plate", {"right:5"}),  # an adjective there
         ("h002", "put the blue biro between the red one and the black one", {"between:5,6"}),
         ("0004", "put it right of the domino that's off on its own", {"right:7"}),
     ],

@@ -488,6 +488,15 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     # "id like the ball closer to ...": "I'd" typed without its apostrophe
     _rule(r"^\s*id (?=(?:like|love|prefer|want|rather)\b)", "i d ", "id like the football closer"),
+    # "lay the domino flat on the plate", "stand it upright next to the mug": how it lies,
+    # not where ("the flat plate" keeps its adjective)
+    _rule(
+        r"\b(?:flat|upright|sideways|lengthwise|face up|face down|on its side|standing up) "
+        r"(?=(?:on|onto|in|into|inside|next to|near|beside|by|between|to the|left of|right of|"
+        r"above|below|behind|under|over|in front of)\b)",
+        "",
+        "lay the domino flat on the purple plate",
+    ),
     # "not to far from it": "too"
     _rule(r"\bnot to (far|close|near)\b", r"not too \1", "not to far from it"),
     # "don't let it get near the notebook": away from it
