@@ -37,7 +37,7 @@ BATCHES: dict[str, tuple[int, frozenset[int]]] = {
     "fresh_sentences_p.txt": (70, frozenset({1, 3, 4, 7, 9, 21, 36, 51, 52})),
     "fresh_sentences_q.txt": (70, frozenset()),
     "fresh_sentences_r.txt": (60, frozenset({50})),
-    "fresh_sentences_s.txt": (80, frozenset({7, 58})),
+    "fresh_sentences_s.txt": (80, frozenset({58})),
 }
 
 

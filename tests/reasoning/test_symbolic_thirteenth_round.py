@@ -273,3 +273,16 @@ def test_household_labels(scene_id: str, text: str, want: set[str]) -> None:
 )
 def test_typed_slips_verbs_and_one_of_the_kind(scene_id: str, text: str, want: set[str]) -> None:
     assert program(text, scene_id) == want
+
+
+def test_the_first_clause_may_say_which_object_moves() -> None:
+    # h001 has two apples, the green one (3) in the basket: "in the basket" says which
+    # apple moves when "in the basket beside the orange" cannot hold (the orange is far)
+    from heldout import scene
+
+    from c2fspace.reasoning.symbolic.backend import read_in_scene
+
+    text = "put the apple that is inside the basket next to the orange"
+    assert program(text, "h001") == {"near:5"}
+    g, _ = read_in_scene(text, scene("h001"))
+    assert g.target is not None and g.target.id == 3

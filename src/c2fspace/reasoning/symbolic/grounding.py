@@ -16,7 +16,14 @@ from c2fspace.core.errors import ObjectNotFoundError, ReasoningError
 from c2fspace.core.scene import Scene, SceneObject
 from c2fspace.reasoning.symbolic.clauses import INVERSE
 from c2fspace.reasoning.symbolic.cursor import SIDE_KEY, TABLE, TABLE_SIDE
-from c2fspace.reasoning.symbolic.query import PART_SIDES, Clause, Query, Reference, Selector
+from c2fspace.reasoning.symbolic.query import (
+    PART_SIDES,
+    Clause,
+    Qualifier,
+    Query,
+    Reference,
+    Selector,
+)
 from c2fspace.reasoning.symbolic.resolve import Resolved, resolve_reference
 
 __all__ = ["DIRECTIONS", "Grounding", "ground_query", "scene_unit", "centre"]
@@ -118,7 +125,41 @@ def ground_query(query: Query, scene: Scene) -> Grounding:
 
         if clauses_meet(g):
             return g
+        said = _target_said_by(split, scene)
+        if said is not None:
+            g = _ground(said, scene)
+            if clauses_meet(g):
+                return g
     return _ground(query, scene)
+
+
+def _target_said_by(split: Query, scene: Scene) -> Query | None:
+    """ "put the apple that's in the basket beside the banana", two apples, one in the
+    basket: when the split clauses cannot hold together, the first one may say which
+    object moves (the apple in the basket) and the rest where it goes (beside the
+    banana); that reading, or None when the target names one object or the clause does
+    not pick one."""
+    target = split.target
+    if target is None or target.noun in ("object", "table") or len(split.clauses) < 2:
+        return None
+    first = split.clauses[0]
+    if len(first.anchors) != 1 or first.distance is not None or first.part:
+        return None
+    if first.relation not in ("inside", "near", "left", "right", "above", "below"):
+        return None
+    try:
+        if len(resolve_reference(target, scene).objects) < 2:
+            return None
+        q = Qualifier(first.relation, first.anchors[0])
+        said = replace(
+            target, qualifiers=(*target.qualifiers, q), text=f"{target.text} {first.text}"
+        )
+        if len(resolve_reference(said, scene).objects) != 1:
+            return None
+    except ObjectNotFoundError:
+        return None
+    note = f"read {first.text!r} as which {target.word or target.noun} moves"
+    return replace(split, clauses=split.clauses[1:], target=said, notes=(*split.notes, note))
 
 
 #: relations no object can have to itself (a direction, "far", "between" and "along" from
