@@ -12,6 +12,13 @@ import pytest
 from c2fspace.core.scene import Scene, SceneObject, save_png, save_scene
 
 
+@pytest.fixture(autouse=True)
+def _no_model_hub(monkeypatch):
+    """No test reaches the Hugging Face hub: model loads read the local cache only (a
+    test of the probe of an unreachable hub unsets this itself)."""
+    monkeypatch.setenv("HF_HUB_OFFLINE", "1")
+
+
 @pytest.fixture(scope="session")
 def weights(tmp_path_factory):
     """A tiny randomly initialised refiner weights file (seeded), for pipeline-level tests

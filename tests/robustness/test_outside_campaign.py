@@ -5,7 +5,6 @@ The command-line cases are in cases.py ("stop 31's campaign")."""
 from __future__ import annotations
 
 import socket
-import time
 from pathlib import Path
 
 import numpy as np
@@ -16,16 +15,19 @@ from c2fspace.core.io import ensure_output_dir, load_npy
 from c2fspace.core.scene import Scene, SceneObject, load_image
 
 
-def test_a_long_run_of_letters_is_not_spelling_corrected():
-    from c2fspace.reasoning.symbolic.spelling import MAX_LEN, correct_spelling
+def test_a_long_run_of_letters_is_not_spelling_corrected(monkeypatch):
+    from c2fspace.reasoning.symbolic import spelling
 
-    # one edit of an n-letter word is ~54 n strings of n letters: 5 GB at 10,000
-    t0 = time.perf_counter()
-    text, made = correct_spelling("put it left of the " + "q" * 5000)
+    # one edit of an n-letter word is ~54 n strings of n letters: 5 GB at 10,000, so a
+    # word longer than any known one never reaches the edit search
+    searched: list[int] = []
+    edits = spelling._edits
+    monkeypatch.setattr(spelling, "_edits", lambda w: searched.append(len(w)) or edits(w))
+    text, made = spelling.correct_spelling("put it left of the " + "q" * 5000)
     assert made == () and text.endswith("q" * 5000)
-    assert time.perf_counter() - t0 < 5.0  # a bound on the bug, not a timing
-    assert correct_spelling("put it lfet of the tray")[1]  # short slips still are
-    assert MAX_LEN >= 20
+    assert all(n <= spelling.MAX_LEN for n in searched)
+    assert spelling.correct_spelling("put it lfet of the tray")[1]  # short slips still are
+    assert spelling.MAX_LEN >= 20
 
 
 def test_an_instruction_over_the_limit_says_so():
@@ -69,7 +71,7 @@ def test_an_unreachable_hub_reads_the_local_cache_only(monkeypatch):
     monkeypatch.setattr(socket, "create_connection", refuse)
     models._hub_reachable.cache_clear()
     try:
-        assert models._hub_kwargs() == {"local_files_only": True}
+        assert models._hub_kwargs("org/sam") == {"local_files_only": True}
         msg = models._not_found_message("SAM segmenter", "org/sam", OSError("x"))
         assert "cannot be reached" in msg
     finally:

@@ -124,8 +124,6 @@ def load_npy(path: str | os.PathLike, what: str = "depth") -> Any:
 
     Raises :class:`~c2fspace.core.errors.SceneError` with one line when the file is
     missing, is no ``.npy`` file (numpy.save writes them) or cannot be read."""
-    import numpy as np
-
     from c2fspace.core.errors import SceneError
 
     path = Path(path)
@@ -134,8 +132,11 @@ def load_npy(path: str | os.PathLike, what: str = "depth") -> Any:
     try:
         with path.open("rb") as f:
             magic = f.read(6)
-        if magic != b"\x93NUMPY":
-            raise SceneError(f"{what} {path} is not a .npy array file (numpy.save writes them)")
+    except OSError as exc:
+        raise SceneError(f"cannot read {what} {path}: {exc}") from exc
+    if magic != b"\x93NUMPY":
+        raise SceneError(f"{what} {path} is not a .npy array file (numpy.save writes them)")
+    try:
         return np.load(path, allow_pickle=False)
     except (OSError, ValueError) as exc:
         raise SceneError(f"cannot read {what} {path} as .npy: {exc}") from exc

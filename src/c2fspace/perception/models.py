@@ -92,8 +92,9 @@ def _load(
         transformers = require_package("transformers", extra="perception")
         with _quiet_loading(transformers):
             _check_model_type(transformers, model_id, role, types)
-            processor = transformers.AutoProcessor.from_pretrained(model_id, **_hub_kwargs())
-            model = getattr(transformers, model_class).from_pretrained(model_id, **_hub_kwargs())
+            hub = _hub_kwargs(model_id)
+            processor = transformers.AutoProcessor.from_pretrained(model_id, **hub)
+            model = getattr(transformers, model_class).from_pretrained(model_id, **hub)
         return LoadedModel(processor, model.to(device).eval(), model_id, device)
 
     return _cached(role, title, model_id, device, build)
@@ -129,7 +130,7 @@ def _cached(kind: str, what: str, model_id: str, device: str, build: Any) -> Loa
 
 
 def _check_model_type(transformers: Any, model_id: str, kind: str, types: tuple[str, ...]) -> None:
-    config = transformers.AutoConfig.from_pretrained(model_id, **_hub_kwargs())
+    config = transformers.AutoConfig.from_pretrained(model_id, **_hub_kwargs(model_id))
     model_type = getattr(config, "model_type", None)
     if model_type not in types:
         raise PerceptionError(
@@ -139,11 +140,12 @@ def _check_model_type(transformers: Any, model_id: str, kind: str, types: tuple[
         )
 
 
-def _hub_kwargs() -> dict[str, Any]:
-    # Respect HF_HUB_OFFLINE explicitly: then from_pretrained never tries the network; and
-    # when the hub cannot be reached, read the local cache only, instead of retrying for
-    # a minute before saying the same
-    return {"local_files_only": True} if _offline() or not _hub_reachable() else {}
+def _hub_kwargs(model_id: str) -> dict[str, Any]:
+    # Respect HF_HUB_OFFLINE explicitly: then from_pretrained never tries the network; a
+    # local directory needs none; and when the hub cannot be reached, read the local cache
+    # only, instead of retrying for a minute before saying the same
+    local = _offline() or _looks_like_path(str(model_id)) or not _hub_reachable()
+    return {"local_files_only": True} if local else {}
 
 
 def _offline() -> bool:
