@@ -402,7 +402,7 @@ class _Parser(ClauseParser, DistanceParser, ReferenceParser):
                     pending_from = self.measured_from
                 continue
             self.clauses = clauses
-            if self.t[self.i - 1] == "," and self._description(clauses, None, anchors_only=True):
+            if self._description(clauses, None, anchors_only=True):
                 continue  # "..., the ball is on the right": where an anchor is, not a place
             clause = self.clause(target)
             if clause is not None and clauses and clause.text.startswith(clauses[-1].text + ", "):

@@ -406,9 +406,9 @@ def _by_lightness(
     from c2fspace.reasoning.symbolic.colours import rgb_to_lab
 
     sign = next((LIGHTNESS_WORDS[w] for w in words if w in LIGHTNESS_WORDS), None)
-    if sign is None or len(cands) < 2 or scene.image is None:
+    if sign is None or len(cands) < 2:
         return None
-    image = np.asarray(scene.image)[..., :3]
+    image = scene.image
     levels = [
         float(np.median(rgb_to_lab(image[o.mask].astype(np.float64))[:, 0])) if o.area else 0.0
         for o in cands
@@ -538,10 +538,12 @@ def _between_qualifier(
     """The objects of ``objs`` (other than the two named) whose centres lie between an
     object of ``first`` and one of ``second`` (see :data:`BETWEEN_ENDS`); of several, the
     one nearest the segment's middle when it is clearly the nearest (:data:`BESIDE_SHARE`)."""
+    if first.table or second.table:
+        return []
     named = [*first.objects, *second.objects]
     best: dict[int, float] = {}
     for o in objs:
-        if first.table or second.table or any(o is n for n in named):
+        if any(o is n for n in named):
             continue
         p = np.asarray(o.centroid, dtype=float)
         for a in first.objects:

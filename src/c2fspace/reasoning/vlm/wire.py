@@ -113,7 +113,6 @@ POINTS_SCHEMA: dict[str, Any] = {
     "additionalProperties": False,
 }
 
-_FENCE = re.compile(r"```(?:json|JSON)?\s*(.*?)```", re.DOTALL)
 _THINK = re.compile(r"<think>.*?(?:</think>|$)", re.DOTALL | re.IGNORECASE)
 _MAX_ELLIPSES = 16
 _MAX_POINTS = 64
@@ -149,14 +148,8 @@ def extract_json(text: str | dict[str, Any], keys: tuple[str, ...] = ()) -> dict
         whole = None
     if isinstance(whole, dict):
         return whole
+    # every top-level object in the text, in order (one in a ```json fence too)
     found: list[dict[str, Any]] = []
-    for m in _FENCE.finditer(s):
-        try:
-            value = json.loads(m.group(1).strip())
-        except (json.JSONDecodeError, RecursionError):
-            continue
-        if isinstance(value, dict):
-            found.append(value)
     decoder = json.JSONDecoder()
     i = 0
     while i < len(s):
