@@ -418,7 +418,7 @@ REWRITES: tuple[Rewrite, ...] = (
     # "the ball nearest the left yellow block": the leftmost yellow block
     _rule(
         r"\b(nearest|closest|nearest to|closest to|nearer to|closer to) the (left|right|upper|lower|"
-        r"top|bottom) (?!(?:of|side|edge|end|hand|half|part|corner|border|one of|edge)\b)(?=[a-z])",
+        r"top|bottom) (?!(?:of|side|edge|end|hand|half|part|corner|border|one of)\b)(?=[a-z])",
         lambda m: (
             f"{m.group(1)} the "
             + {
@@ -536,7 +536,7 @@ REWRITES: tuple[Rewrite, ...] = (
     ),
     _rule(
         r"\b(?:the|a) (?:thing|object|one|item|toy|animal)(?: that| which)? (?:with|has|having) (?:a"
-        r" )?(beak|bill|feathers|dots|spots|pips|handle|studs|stripes)\b",
+        r" )?(beak|bill|feathers|dots|spots|pips|handle|studs)\b",
         lambda m: {
             "beak": "the duck",
             "bill": "the duck",
@@ -546,7 +546,6 @@ REWRITES: tuple[Rewrite, ...] = (
             "pips": "the domino",
             "handle": "the mug",
             "studs": "the lego brick",
-            "stripes": "the striped object",
         }[m.group(1)],  # fmt: skip
         "put it right of the thing with a beak",
     ),
